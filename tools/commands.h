@@ -1,0 +1,25 @@
+#pragma once
+/// The `rover` subcommands. Each lives in its own tools/cmd_<name>.cc, parses its own flags
+/// (tools/cli.h), prints its usage with a worked example on --help, and returns an exit code
+/// (tools/cli.h: kExitOk, kExitFailed, kExitUsage). Exceptions escaping a command are reported by
+/// main() as "rover <name>: <message>" with exit code 2.
+#include <string>
+#include <vector>
+
+namespace rover::tools {
+
+using CommandFn = int (*)(const std::vector<std::string>& args);
+
+struct Command {
+  const char* name;
+  const char* summary;  ///< one line for `rover --help`
+  CommandFn run;
+};
+
+int RunTerrain(const std::vector<std::string>& args);  // tools/cmd_terrain.cc
+int RunBench(const std::vector<std::string>& args);    // tools/cmd_bench.cc
+
+/// Every subcommand, in the order `rover --help` lists them (defined in main.cc).
+const std::vector<Command>& Commands();
+
+}  // namespace rover::tools

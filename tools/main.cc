@@ -1,0 +1,61 @@
+// The `rover` command line: dispatches to one subcommand and turns escaping exceptions into the
+// project's exit codes (0 ok, 1 experiment failed, 2 usage/config/input error).
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "tools/cli.h"
+#include "tools/commands.h"
+
+namespace rover::tools {
+
+const std::vector<Command>& Commands() {
+  static const std::vector<Command> commands = {
+      {"terrain", "build, preview, measure and import terrain scenes", RunTerrain},
+      {"bench", "benchmarks: terrain, sim, render, perception, nav, loop", RunBench},
+  };
+  return commands;
+}
+
+}  // namespace rover::tools
+
+namespace {
+
+void PrintHelp() {
+  std::printf(
+      "rover: a planetary-rover simulator with multi-mode navigation\n\n"
+      "usage: rover <command> [options]    (rover <command> --help for its options and an "
+      "example)\n\ncommands:\n");
+  for (const auto& c : rover::tools::Commands()) std::printf("  %-12s %s\n", c.name, c.summary);
+  std::printf(
+      "\nexit codes: 0 success, 1 the experiment ran but failed, 2 usage/config/input error\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace rover::tools;
+  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h" ||
+      std::string(argv[1]) == "help") {
+    PrintHelp();
+    return argc < 2 ? kExitUsage : kExitOk;
+  }
+  const std::string name = argv[1];
+  const std::vector<std::string> args(argv + 2, argv + argc);
+  for (const auto& c : Commands()) {
+    if (name != c.name) continue;
+    try {
+      return c.run(args);
+    } catch (const UsageError& e) {
+      std::fprintf(stderr, "rover %s: %s\n(run 'rover %s --help' for usage)\n", c.name, e.what(),
+                   c.name);
+      return kExitUsage;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "rover %s: %s\n", c.name, e.what());
+      return kExitUsage;
+    }
+  }
+  std::fprintf(stderr, "rover: unknown command '%s' (rover --help lists them)\n", name.c_str());
+  return kExitUsage;
+}
