@@ -15,7 +15,6 @@ struct Bench {
   BenchFn run;
 };
 
-int BenchTerrain(const std::vector<std::string>& args);  // tools/bench_terrain.cc
 
 /// Every benchmark (defined in cmd_bench.cc).
 const std::vector<Bench>& Benches();
