@@ -1,0 +1,152 @@
+#pragma once
+/// A* on a cost grid (Hart, Nilsson & Raphael 1968), 8-connected, for the safe mode (binary
+/// obstacle map) and the conservative mode (costmap).
+///
+/// Step cost from cell a into its neighbour b: length(a→b) × factor(b), length = res or res·√2,
+///  - binary model:        factor = 1 for every passable cell;
+///  - cost-weighted model: factor = 1 + α·cost(b)/100 (Nav2 Smac's cost penalty, cost 0–100).
+/// A cell is blocked when its cost ≥ lethal_cost, when it is unknown under UnknownPolicy::kLethal,
+/// or when its centre lies within inflation_radius_m of the centre of a lethal (known) cell.
+/// A diagonal step needs both orthogonal cells it passes to be passable (no corner cutting).
+///
+/// The heuristic is the octile distance to the goal cell times the smallest factor on the grid
+/// (Euclidean distance when the goal is off the map): admissible and consistent, so the cost
+/// found equals Dijkstra's. Flat arrays, a binary heap and buffers reused between calls.
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "nav/grid_map.h"
+#include "nav/path.h"
+
+namespace rover::nav {
+
+enum class CostModel { kBinary, kCostWeighted };
+inline constexpr std::array<std::pair<CostModel, const char*>, 2> kCostModelNames{{
+    {CostModel::kBinary, "binary"},
+    {CostModel::kCostWeighted, "cost_weighted"},
+}};
+inline constexpr const auto& EnumNames(CostModel) { return kCostModelNames; }
+
+/// What an unknown cell (kUnknownCost, −1) is to the planner.
+enum class UnknownPolicy {
+  kFree,    ///< passable at cost 0
+  kLethal,  ///< blocked (not inflated)
+  kCost,    ///< passable at `unknown_cost` (blocked if unknown_cost ≥ lethal_cost)
+};
+inline constexpr std::array<std::pair<UnknownPolicy, const char*>, 3> kUnknownPolicyNames{{
+    {UnknownPolicy::kFree, "free"},
+    {UnknownPolicy::kLethal, "lethal"},
+    {UnknownPolicy::kCost, "cost"},
+}};
+inline constexpr const auto& EnumNames(UnknownPolicy) { return kUnknownPolicyNames; }
+
+/// Tuning for A*. Costs on the OccupancyGrid scale 0–100, lengths in metres.
+struct AStarParams {
+  CostModel cost_model{CostModel::kCostWeighted};
+  double cost_weight{3.0};         ///< α of the cost-weighted model, 0..100 (dimensionless)
+  double lethal_cost{100.0};       ///< cost ≥ this blocks a cell, 1..100
+  double inflation_radius_m{0.0};  ///< rover half-width: clearance kept from lethal cells, 0..50 m
+  UnknownPolicy unknown_policy{UnknownPolicy::kCost};
+  double unknown_cost{50.0};     ///< cost of an unknown cell under kCost, 0..100
+  double goal_tolerance_m{0.0};  ///< a cell whose centre is this close to the goal cell ends
+                                 ///< the search, 0..100 m
+  /// When the start sits in the inflated band of an obstacle (but not on it), cells within one
+  /// inflation radius of the start whose clearance is at least the start's stay passable, so the
+  /// rover can back away instead of reporting kStartBlocked.
+  bool escape_inflation_at_start{true};
+  int max_expansions{0};  ///< 0 = unlimited; else the search gives up (kNoPath)
+
+  template <class A>
+  void Serialize(A* a) {
+    a->Visit("cost_model", &cost_model);
+    a->Visit("cost_weight", &cost_weight);
+    a->Visit("lethal_cost", &lethal_cost);
+    a->Visit("inflation_radius_m", &inflation_radius_m);
+    a->Visit("unknown_policy", &unknown_policy);
+    a->Visit("unknown_cost", &unknown_cost);
+    a->Visit("goal_tolerance_m", &goal_tolerance_m);
+    a->Visit("escape_inflation_at_start", &escape_inflation_at_start);
+    a->Visit("max_expansions", &max_expansions);
+  }
+  /// @throws std::invalid_argument naming the field.
+  void Validate() const;
+};
+
+enum class PlanStatus {
+  kFound,         ///< path_W leads from the start to the goal (or to the projected border cell)
+  kNoPath,        ///< start and goal are passable but not connected (or max_expansions hit)
+  kStartBlocked,  ///< the start cell is blocked (lethal, unknown-lethal or inflated)
+  kGoalBlocked,   ///< every goal cell (within tolerance, or on the border) is blocked
+  kStartOffMap,   ///< the start is not inside the grid
+};
+inline constexpr std::array<std::pair<PlanStatus, const char*>, 5> kPlanStatusNames{{
+    {PlanStatus::kFound, "found"},
+    {PlanStatus::kNoPath, "no_path"},
+    {PlanStatus::kStartBlocked, "start_blocked"},
+    {PlanStatus::kGoalBlocked, "goal_blocked"},
+    {PlanStatus::kStartOffMap, "start_off_map"},
+}};
+inline constexpr const auto& EnumNames(PlanStatus) { return kPlanStatusNames; }
+inline const char* ToString(PlanStatus s) { return kPlanStatusNames[static_cast<int>(s)].second; }
+
+struct AStarResult {
+  PlanStatus status{PlanStatus::kNoPath};
+  std::vector<Eigen::Vector2i> cells;  ///< start cell … goal cell (empty unless kFound)
+  /// The exact start, the centres of the intermediate cells, then the goal point when it lies in
+  /// the last cell, else that cell's centre. Empty unless kFound.
+  Path2 path_W;
+  double cost{0.0};                 ///< Σ step costs along `cells` (metres × factor)
+  bool goal_projected{false};       ///< the goal was off the map: the path ends on the border
+  Eigen::Vector2i goal_cell{0, 0};  ///< the cell the path ends in
+  int expansions{0};                ///< cells expanded
+};
+
+/// A* with reusable buffers: one planner per thread; Plan() allocates only when a grid is larger
+/// than any seen before.
+class AStarPlanner {
+ public:
+  /// Plans from start_W to goal_W on `layer` of `map` (OccupancyGrid costs). A goal off the map is
+  /// projected: the path ends on the border cell minimising cost-so-far + (smallest factor ×
+  /// straight-line distance to the goal).
+  /// @pre params.Validate() passes (demanded through a cheap check); map has `layer`.
+  AStarResult Plan(const GridMap& map, const std::string& layer, const Eigen::Vector2d& start_W,
+                   const Eigen::Vector2d& goal_W, const AStarParams& params);
+
+  /// The per-cell step factors of the last Plan(): < 0 blocked, else the factor (see above).
+  const std::vector<float>& factors() const { return factor_; }
+
+ private:
+  struct HeapEntry {
+    double f;
+    float h;
+    int index;
+  };
+  std::vector<float> factor_;
+  std::vector<double> g_;
+  std::vector<int> parent_;
+  std::vector<std::uint32_t> stamp_;  ///< g_/parent_ valid iff stamp_ == generation_
+  std::vector<std::uint8_t> closed_;  ///< 1 = closed in the current generation (with stamp)
+  std::vector<float> terminal_;       ///< goal-set terminal cost; < 0 not a goal cell
+  std::vector<HeapEntry> heap_;
+  std::uint32_t generation_{0};
+};
+
+/// One-shot convenience over AStarPlanner.
+AStarResult PlanAStar(const GridMap& map, const std::string& layer, const Eigen::Vector2d& start_W,
+                      const Eigen::Vector2d& goal_W, const AStarParams& params);
+
+/// Sum of step costs along a chain of 8-connected cells under `factors` (as AStarPlanner::
+/// factors()); +infinity if a cell is blocked or two consecutive cells are not neighbours.
+double PathCost(const std::vector<Eigen::Vector2i>& cells, const std::vector<float>& factors,
+                int size_x, double resolution_m);
+
+/// Per-cell step factors (see the file comment) without the start escape: what Plan() uses
+/// before it looks at the start. Exposed for tests and for path checks.
+std::vector<float> StepFactors(const GridMap& map, const std::string& layer,
+                               const AStarParams& params);
+
+}  // namespace rover::nav

@@ -1,0 +1,314 @@
+#include "nav/astar.h"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+#include "nav/distance_transform.h"
+
+namespace {
+
+using rover::nav::AStarParams;
+using rover::nav::AStarPlanner;
+using rover::nav::CostModel;
+using rover::nav::GridMap;
+using rover::nav::PlanStatus;
+using rover::nav::UnknownPolicy;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// an independent reference: Dijkstra from the start over the same step costs, written from the
+// header's definition (not from the A* code): returns the cost to every cell
+std::vector<double> Dijkstra(const GridMap& map, const std::vector<float>& factors,
+                             const Eigen::Vector2i& start) {
+  const int sx = map.size_x(), sy = map.size_y();
+  std::vector<double> dist(map.num_cells(), kInf);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+  const int s = map.Index(start);
+  if (factors[s] < 0) return dist;
+  dist[s] = 0;
+  open.push({0.0, s});
+  while (!open.empty()) {
+    const auto [d, i] = open.top();
+    open.pop();
+    if (d > dist[i]) continue;
+    const int ix = i % sx, iy = i / sx;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        if (dx == 0 && dy == 0) continue;
+        const int nx = ix + dx, ny = iy + dy;
+        if (nx < 0 || ny < 0 || nx >= sx || ny >= sy) continue;
+        const int j = ny * sx + nx;
+        if (factors[j] < 0) continue;
+        if (dx != 0 && dy != 0 && (factors[iy * sx + nx] < 0 || factors[ny * sx + ix] < 0))
+          continue;
+        const double len = map.resolution_m() * ((dx != 0 && dy != 0) ? std::sqrt(2.0) : 1.0);
+        const double nd = d + len * factors[j];
+        if (nd < dist[j]) {
+          dist[j] = nd;
+          open.push({nd, j});
+        }
+      }
+  }
+  return dist;
+}
+
+// a random cost grid: free, graded costs, lethal blobs and unknown cells
+GridMap RandomGrid(std::mt19937_64& rng, int sx, int sy, double res) {
+  GridMap map({-3.0, 2.0}, res, sx, sy);
+  map.AddLayer("cost", 0.0f);
+  auto& cost = map.layer("cost");
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double p_lethal = 0.05 + 0.25 * u(rng);
+  for (auto& c : cost) {
+    const double r = u(rng);
+    if (r < p_lethal) {
+      c = 100.0f;
+    } else if (r < p_lethal + 0.05) {
+      c = rover::nav::kUnknownCost;
+    } else {
+      c = static_cast<float>(std::floor(99.0 * u(rng) * u(rng)));
+    }
+  }
+  return map;
+}
+
+}  // namespace
+
+TEST_CASE("A* cost equals Dijkstra's on hundreds of random grids, for every cost model") {
+  std::mt19937_64 rng(7);
+  std::uniform_int_distribution<int> size(3, 40);
+  int found = 0, not_found = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const int sx = size(rng), sy = size(rng);
+    const GridMap map = RandomGrid(rng, sx, sy, trial % 2 ? 0.5 : 0.1);
+    AStarParams p;
+    p.cost_model = trial % 3 == 0 ? CostModel::kBinary : CostModel::kCostWeighted;
+    p.cost_weight = (trial % 5) * 1.5;
+    p.lethal_cost = trial % 4 == 0 ? 60.0 : 100.0;
+    p.unknown_policy = static_cast<UnknownPolicy>(trial % 3);
+    p.inflation_radius_m = trial % 7 == 0 ? map.resolution_m() * 1.2 : 0.0;
+    p.escape_inflation_at_start = false;
+    p.goal_tolerance_m = trial % 6 == 0 ? map.resolution_m() * 2.5 : 0.0;
+    std::uniform_int_distribution<int> ux(0, sx - 1), uy(0, sy - 1);
+    const Eigen::Vector2i s(ux(rng), uy(rng)), g(ux(rng), uy(rng));
+    const auto r = AStarPlanner().Plan(map, "cost", map.CenterOf(s), map.CenterOf(g), p);
+    const auto factors = rover::nav::StepFactors(map, "cost", p);
+    const auto dist = Dijkstra(map, factors, s);
+    // the best goal cell under the tolerance
+    double best = kInf;
+    bool any_goal_free = false;
+    for (int iy = 0; iy < sy; ++iy)
+      for (int ix = 0; ix < sx; ++ix) {
+        const bool in_goal =
+            (ix == g.x() && iy == g.y()) ||
+            (map.CenterOf({ix, iy}) - map.CenterOf(g)).norm() <= p.goal_tolerance_m;
+        if (!in_goal || factors[map.Index(ix, iy)] < 0) continue;
+        any_goal_free = true;
+        best = std::min(best, dist[map.Index(ix, iy)]);
+      }
+    INFO("trial " << trial << " size " << sx << "x" << sy);
+    if (factors[map.Index(s)] < 0) {
+      CHECK(r.status == PlanStatus::kStartBlocked);
+    } else if (!any_goal_free) {
+      CHECK(r.status == PlanStatus::kGoalBlocked);
+    } else if (best == kInf) {
+      CHECK(r.status == PlanStatus::kNoPath);
+      ++not_found;
+    } else {
+      REQUIRE(r.status == PlanStatus::kFound);
+      ++found;
+      CHECK(r.cost == doctest::Approx(best).epsilon(1e-9));
+      // the reported cost is the cost of the reported cells, and no cell is blocked
+      CHECK(rover::nav::PathCost(r.cells, factors, sx, map.resolution_m()) ==
+            doctest::Approx(r.cost).epsilon(1e-12));
+      for (const auto& c : r.cells) CHECK(map.at("cost", c) < p.lethal_cost);
+    }
+  }
+  // the generator produces both outcomes, so both branches above were exercised
+  CHECK(found > 150);
+  CHECK(not_found > 5);
+}
+
+TEST_CASE("A* finds the straight octile path on an empty grid") {
+  GridMap map({0, 0}, 0.5, 200, 200);
+  map.AddLayer("cost", 0.0f);
+  AStarParams p;
+  p.cost_model = CostModel::kBinary;
+  const auto r = rover::nav::PlanAStar(map, "cost", {0.25, 0.25}, {99.75, 99.75}, p);
+  REQUIRE(r.status == PlanStatus::kFound);
+  CHECK(r.cost == doctest::Approx(199 * 0.5 * std::sqrt(2.0)).epsilon(1e-12));
+  CHECK(r.cells.size() == 200u);
+  // a perfect heuristic expands only the diagonal
+  CHECK(r.expansions <= 400);
+}
+
+TEST_CASE("A* goes around a wall and keeps the inflation radius from it") {
+  GridMap map({0, 0}, 0.1, 100, 100);
+  map.AddLayer("cost", 0.0f);
+  for (int iy = 0; iy < 80; ++iy) map.at("cost", {50, iy}) = 100.0f;  // wall x=5.0..5.1, y<8
+  AStarParams p;
+  p.cost_model = CostModel::kBinary;
+  p.inflation_radius_m = 0.55;
+  const auto r = rover::nav::PlanAStar(map, "cost", {2.0, 2.0}, {8.0, 2.0}, p);
+  REQUIRE(r.status == PlanStatus::kFound);
+  double min_clearance = kInf;
+  for (const auto& c : r.cells)
+    for (int iy = 0; iy < 80; ++iy)
+      min_clearance = std::min(min_clearance, (map.CenterOf(c) - map.CenterOf({50, iy})).norm());
+  CHECK(min_clearance > 0.55);
+  // the path climbs over the wall's end at y >= 8 + radius
+  double max_y = 0;
+  for (const auto& q : r.path_W) max_y = std::max(max_y, q.y());
+  CHECK(max_y > 8.5);
+  CHECK(r.path_W.front() == Eigen::Vector2d(2.0, 2.0));
+  CHECK(r.path_W.back() == Eigen::Vector2d(8.0, 2.0));
+}
+
+TEST_CASE("A* cost-weighted detours around a costly band that binary A* crosses") {
+  GridMap map({0, 0}, 0.5, 40, 40);
+  map.AddLayer("cost", 0.0f);
+  for (int iy = 0; iy < 34; ++iy)
+    for (int ix = 18; ix < 22; ++ix) map.at("cost", {ix, iy}) = 80.0f;
+  AStarParams binary;
+  binary.cost_model = CostModel::kBinary;
+  AStarParams weighted;
+  weighted.cost_weight = 20.0;  // 2 m of band at factor 17 costs more than the 29 m detour
+  const auto rb = rover::nav::PlanAStar(map, "cost", {2, 5}, {18, 5}, binary);
+  const auto rw = rover::nav::PlanAStar(map, "cost", {2, 5}, {18, 5}, weighted);
+  REQUIRE(rb.status == PlanStatus::kFound);
+  REQUIRE(rw.status == PlanStatus::kFound);
+  float max_cost_w = 0;
+  for (const auto& c : rw.cells) max_cost_w = std::max(max_cost_w, map.at("cost", c));
+  CHECK(max_cost_w == 0.0f);  // the detour over y >= 17 m avoids the band entirely
+  float max_cost_b = 0;
+  for (const auto& c : rb.cells) max_cost_b = std::max(max_cost_b, map.at("cost", c));
+  CHECK(max_cost_b == 80.0f);
+}
+
+TEST_CASE("A* reports start and goal blocked, no path, and a start off the map") {
+  GridMap map({0, 0}, 1.0, 10, 10);
+  map.AddLayer("cost", 0.0f);
+  map.at("cost", {1, 1}) = 100.0f;
+  map.at("cost", {8, 8}) = 100.0f;
+  for (int iy = 0; iy < 10; ++iy) map.at("cost", {5, iy}) = 100.0f;
+  AStarParams p;
+  CHECK(rover::nav::PlanAStar(map, "cost", {1.5, 1.5}, {3.5, 3.5}, p).status ==
+        PlanStatus::kStartBlocked);
+  CHECK(rover::nav::PlanAStar(map, "cost", {7.5, 7.5}, {8.5, 8.5}, p).status ==
+        PlanStatus::kGoalBlocked);
+  CHECK(rover::nav::PlanAStar(map, "cost", {2.5, 2.5}, {8.5, 2.5}, p).status ==
+        PlanStatus::kNoPath);
+  CHECK(rover::nav::PlanAStar(map, "cost", {-1.0, 2.5}, {3.5, 2.5}, p).status ==
+        PlanStatus::kStartOffMap);
+  // a tolerance around a blocked goal cell reaches a free neighbour
+  p.goal_tolerance_m = 1.0;
+  const auto r = rover::nav::PlanAStar(map, "cost", {7.5, 7.5}, {8.5, 8.5}, p);
+  REQUIRE(r.status == PlanStatus::kFound);
+  CHECK((map.CenterOf(r.goal_cell) - Eigen::Vector2d(8.5, 8.5)).norm() <= 1.0);
+}
+
+TEST_CASE("A* treats unknown cells by the configured policy") {
+  GridMap map({0, 0}, 1.0, 9, 3);
+  map.AddLayer("cost", 0.0f);
+  for (int iy = 0; iy < 3; ++iy) map.at("cost", {4, iy}) = rover::nav::kUnknownCost;
+  AStarParams p;
+  p.unknown_policy = UnknownPolicy::kLethal;
+  CHECK(rover::nav::PlanAStar(map, "cost", {0.5, 1.5}, {8.5, 1.5}, p).status ==
+        PlanStatus::kNoPath);
+  p.unknown_policy = UnknownPolicy::kFree;
+  const auto free_run = rover::nav::PlanAStar(map, "cost", {0.5, 1.5}, {8.5, 1.5}, p);
+  REQUIRE(free_run.status == PlanStatus::kFound);
+  CHECK(free_run.cost == doctest::Approx(8.0));
+  p.unknown_policy = UnknownPolicy::kCost;
+  p.unknown_cost = 50.0;
+  p.cost_weight = 2.0;
+  const auto cost_run = rover::nav::PlanAStar(map, "cost", {0.5, 1.5}, {8.5, 1.5}, p);
+  REQUIRE(cost_run.status == PlanStatus::kFound);
+  CHECK(cost_run.cost == doctest::Approx(7.0 + 1.0 * (1 + 2.0 * 0.5)));
+}
+
+TEST_CASE("A* projects a goal off the map to the best reachable border cell") {
+  GridMap map({0, 0}, 1.0, 20, 20);
+  map.AddLayer("cost", 0.0f);
+  // the east border is walled except a gap at y = 15..16
+  for (int iy = 0; iy < 20; ++iy)
+    if (iy != 15) map.at("cost", {19, iy}) = 100.0f;
+  AStarParams p;
+  p.cost_model = CostModel::kBinary;
+  const auto r = rover::nav::PlanAStar(map, "cost", {2.5, 10.5}, {40.0, 10.5}, p);
+  REQUIRE(r.status == PlanStatus::kFound);
+  CHECK(r.goal_projected);
+  // among border cells, the open one on the east side is cheapest (start→cell + cell→goal)
+  CHECK(r.goal_cell == Eigen::Vector2i(19, 15));
+  // with the whole border open the path heads straight east
+  GridMap open({0, 0}, 1.0, 20, 20);
+  open.AddLayer("cost", 0.0f);
+  const auto s = rover::nav::PlanAStar(open, "cost", {2.5, 10.5}, {40.0, 10.5}, p);
+  REQUIRE(s.status == PlanStatus::kFound);
+  CHECK(s.goal_cell == Eigen::Vector2i(19, 10));
+  CHECK(s.cost == doctest::Approx(17.0));
+  // a border entirely lethal is a status, not a crash
+  GridMap closed({0, 0}, 1.0, 5, 5);
+  closed.AddLayer("cost", 100.0f);
+  closed.at("cost", {2, 2}) = 0.0f;
+  CHECK(rover::nav::PlanAStar(closed, "cost", {2.5, 2.5}, {50, 50}, p).status ==
+        PlanStatus::kGoalBlocked);
+}
+
+TEST_CASE("A* lets a start inside the inflated band back away without cutting clearance") {
+  GridMap map({0, 0}, 0.1, 60, 60);
+  map.AddLayer("cost", 0.0f);
+  map.at("cost", {30, 30}) = 100.0f;
+  AStarParams p;
+  p.cost_model = CostModel::kBinary;
+  p.inflation_radius_m = 0.5;
+  const Eigen::Vector2d start(3.25, 3.05);  // 0.2 m from the rock
+  const auto r = rover::nav::PlanAStar(map, "cost", start, {5.5, 3.05}, p);
+  REQUIRE(r.status == PlanStatus::kFound);
+  const Eigen::Vector2d rock = map.CenterOf({30, 30});
+  const double d0 = (map.CenterOf(r.cells.front()) - rock).norm();
+  for (const auto& c : r.cells) CHECK((map.CenterOf(c) - rock).norm() >= d0 - 1e-9);
+  p.escape_inflation_at_start = false;
+  CHECK(rover::nav::PlanAStar(map, "cost", start, {5.5, 3.05}, p).status ==
+        PlanStatus::kStartBlocked);
+}
+
+TEST_CASE("The distance transform equals brute force on a random binary grid") {
+  std::mt19937_64 rng(3);
+  std::bernoulli_distribution b(0.03);
+  const int sx = 37, sy = 23;
+  std::vector<bool> src(sx * sy);
+  for (std::size_t i = 0; i < src.size(); ++i) src[i] = b(rng);
+  const auto d2 = rover::nav::SquaredDistanceTransform(src, sx, sy);
+  for (int i = 0; i < sx * sy; ++i) {
+    double best = kInf;
+    for (int j = 0; j < sx * sy; ++j)
+      if (src[j]) {
+        const int dx = i % sx - j % sx, dy = i / sx - j / sx;
+        best = std::min(best, static_cast<double>(dx * dx + dy * dy));
+      }
+    CHECK(d2[i] == doctest::Approx(best));
+  }
+  const auto none = rover::nav::SquaredDistanceTransform(std::vector<bool>(12, false), 4, 3);
+  for (float v : none) CHECK(std::isinf(v));
+}
+
+TEST_CASE("AStarParams::Validate names the bad field") {
+  AStarParams p;
+  p.cost_weight = -1.0;
+  CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("cost_weight"), std::invalid_argument);
+  p = {};
+  p.lethal_cost = 0.0;
+  CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("lethal_cost"), std::invalid_argument);
+  p = {};
+  p.inflation_radius_m = NAN;
+  CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("inflation_radius_m"),
+                       std::invalid_argument);
+}
