@@ -16,6 +16,8 @@ struct Bench {
 };
 
 
+int BenchTerrain(const std::vector<std::string>& args);  // tools/bench_terrain.cc
+
 /// Every benchmark (defined in cmd_bench.cc).
 const std::vector<Bench>& Benches();
 

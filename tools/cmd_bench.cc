@@ -11,6 +11,7 @@ namespace rover::tools {
 
 const std::vector<Bench>& Benches() {
   static const std::vector<Bench> benches = {
+      {"terrain", "terrain generation time for the mixed scene at 0.1 m", BenchTerrain},
   };
   return benches;
 }

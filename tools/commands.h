@@ -16,6 +16,7 @@ struct Command {
   CommandFn run;
 };
 
+int RunTerrain(const std::vector<std::string>& args);  // tools/cmd_terrain.cc
 int RunBench(const std::vector<std::string>& args);    // tools/cmd_bench.cc
 
 /// Every subcommand, in the order `rover --help` lists them (defined in main.cc).

@@ -12,6 +12,7 @@ namespace rover::tools {
 
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
+      {"terrain", "build, preview, measure and import terrain scenes", RunTerrain},
       {"bench", "benchmarks: terrain, sim, render, perception, nav, loop", RunBench},
   };
   return commands;

@@ -27,12 +27,15 @@ sim::SceneSpec LoadSceneSpec(const std::string& scene);
 /// @throws as LoadSceneSpec, and "dir: …" for a damaged build directory.
 sim::TerrainModel LoadTerrain(const std::string& scene);
 
-/// Writes a terrain's files into `dir` (which must exist): heightmap.png + heightmap.json,
-/// classes.png, albedo.png, rocks.json, hazards.json, scene.resolved.json.
-void WriteTerrainFiles(const sim::TerrainModel& terrain, const std::filesystem::path& dir);
+/// The cache directory: $ROVER_CACHE_DIR, else $XDG_CACHE_HOME/rovernav/scenes, else
+/// ~/.cache/rovernav/scenes.
+std::filesystem::path SceneCacheDir();
 
-/// Reads the files WriteTerrainFiles() wrote. @throws std::runtime_error naming the file.
-sim::TerrainModel ReadTerrainFiles(const std::filesystem::path& dir);
+/// The cache key of a spec: a hash of the generator version, the resolved spec and the DEM bytes.
+std::string SceneCacheKey(const sim::SceneSpec& spec);
+
+/// Generates a terrain from a validated spec, reading its base DEM when it has one.
+sim::TerrainModel GenerateSceneTerrain(const sim::SceneSpec& spec);
 
 /// The terrain's height raster as a nav::GridMap with layers "elevation_m" and "ground_class"
 /// (the same geometry: origin (0, 0), the scene's resolution).

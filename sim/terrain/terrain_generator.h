@@ -23,3 +23,9 @@ struct BaseHeights {
 TerrainModel GenerateTerrain(const SceneSpec& spec, const BaseHeights* base = nullptr);
 
 }  // namespace rover::sim
+
+namespace rover::sim {
+/// Rounds heights to the 16-bit encoding (offset = min, scale = range / 65535) and records it in
+/// the model; GenerateTerrain() calls it, so a model read back from heightmap.png is identical.
+void QuantizeHeights(TerrainModel* terrain);
+}  // namespace rover::sim
