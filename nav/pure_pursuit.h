@@ -1,0 +1,70 @@
+#pragma once
+/// Pure pursuit path tracking (Wallace et al. 1985; Coulter, CMU-RI-TR-92-01) with a dynamic
+/// look-ahead and Nav2's regulated speed (Macenski et al., "Regulated Pure Pursuit", 2023):
+/// slower in tight turns and on the approach to the path's end. Runs at the controller rate
+/// (10 Hz); time never enters: the caller passes the measured speed.
+#include <Eigen/Geometry>
+
+#include "nav/path.h"
+
+namespace rover::nav {
+
+/// A velocity command for the rover base (FLU body frame).
+struct DriveCommand {
+  double v_mps{0.0};            ///< forward speed
+  double omega_radps{0.0};      ///< yaw rate, positive to the left
+  double curvature_per_m{0.0};  ///< omega / v (kept when v = 0)
+};
+
+/// Tuning for PurePursuitStep(). Lengths in metres, speeds in m/s.
+struct PurePursuitParams {
+  double lookahead_gain_s{1.0};     ///< look-ahead = gain × measured speed, clamped; 0..10 s
+  double min_lookahead_m{1.0};      ///< lower clamp, 0.1..20
+  double max_lookahead_m{6.0};      ///< upper clamp, ≥ min_lookahead_m, ≤ 50
+  double max_curvature_per_m{0.5};  ///< 1 / the rover's minimum turn radius, 0.001..100
+  double regulated_min_radius_m{
+      4.0};                         ///< below this turn radius the speed scales by r / it, 0..100
+  double approach_distance_m{2.0};  ///< within this of the end the speed scales by distance / it
+  double min_speed_mps{0.1};        ///< floor of the regulated speed before the goal, 0..5
+  double goal_tolerance_m{0.3};     ///< the end counts as reached within this distance, 0.01..10
+  double search_window_m{8.0};      ///< progress search beyond the last projection, 0.5..100
+
+  template <class A>
+  void Serialize(A* a) {
+    a->Visit("lookahead_gain_s", &lookahead_gain_s);
+    a->Visit("min_lookahead_m", &min_lookahead_m);
+    a->Visit("max_lookahead_m", &max_lookahead_m);
+    a->Visit("max_curvature_per_m", &max_curvature_per_m);
+    a->Visit("regulated_min_radius_m", &regulated_min_radius_m);
+    a->Visit("approach_distance_m", &approach_distance_m);
+    a->Visit("min_speed_mps", &min_speed_mps);
+    a->Visit("goal_tolerance_m", &goal_tolerance_m);
+    a->Visit("search_window_m", &search_window_m);
+  }
+  void Validate() const;  ///< throws std::invalid_argument naming the field
+};
+
+/// Progress along the tracked path; reset (default-construct) when the path changes.
+struct PurePursuitState {
+  int segment{0};  ///< the segment of the last projection
+};
+
+struct PurePursuitOutput {
+  DriveCommand cmd;
+  bool goal_reached{false};   ///< within goal_tolerance_m of the path end: cmd is zero
+  double cross_track_m{0.0};  ///< distance from the rover to the path (unsigned)
+  double lookahead_m{0.0};
+  Eigen::Vector2d carrot_W{0, 0};
+  double remaining_m{0.0};  ///< arc length from the projection to the end
+};
+
+/// One control step toward the carrot `lookahead` ahead of the rover's projection on path_W.
+/// The curvature 2·y/d² (carrot at (x, y) in the body frame, d its distance) is clamped to
+/// ±max_curvature_per_m (full lock toward a carrot behind the rover); v = target speed,
+/// regulated; ω = v·κ.
+/// @pre !path_W.empty() (demanded), state != nullptr.
+PurePursuitOutput PurePursuitStep(const Eigen::Isometry2d& X_WR, const Path2& path_W,
+                                  double target_speed_mps, double measured_speed_mps,
+                                  const PurePursuitParams& params, PurePursuitState* state);
+
+}  // namespace rover::nav

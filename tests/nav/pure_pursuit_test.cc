@@ -1,0 +1,175 @@
+#include "nav/pure_pursuit.h"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "nav/pose2.h"
+
+using rover::nav::MakePose2;
+using rover::nav::Path2;
+using rover::nav::PurePursuitParams;
+using rover::nav::PurePursuitState;
+
+namespace {
+
+// exact unicycle motion under a constant (v, ω) for dt
+Eigen::Isometry2d Integrate(const Eigen::Isometry2d& X, double v, double w, double dt) {
+  const double yaw = rover::nav::Yaw(X);
+  Eigen::Vector2d p = X.translation();
+  if (std::abs(w) < 1e-9) {
+    p += v * dt * Eigen::Vector2d(std::cos(yaw), std::sin(yaw));
+  } else {
+    p += v / w *
+         Eigen::Vector2d(std::sin(yaw + w * dt) - std::sin(yaw),
+                         -std::cos(yaw + w * dt) + std::cos(yaw));
+  }
+  return MakePose2(p.x(), p.y(), yaw + w * dt);
+}
+
+struct TrackResult {
+  double max_cross_track_m{0};  // after the first `settle_m` of travel
+  double min_speed_mps{1e9};
+  bool reached{false};
+  double time_s{0};
+};
+
+// 10 Hz closed loop on the kinematic model; cross-track measured against `truth` (dense)
+TrackResult Track(const Path2& path, const Path2& truth, Eigen::Isometry2d X, double speed,
+                  const PurePursuitParams& p, double settle_m, double max_time_s) {
+  TrackResult out;
+  PurePursuitState state;
+  double measured = 0.0, travelled = 0.0;
+  for (double t = 0; t < max_time_s; t += 0.1) {
+    const auto o = rover::nav::PurePursuitStep(X, path, speed, measured, p, &state);
+    if (o.goal_reached) {
+      out.reached = true;
+      out.time_s = t;
+      break;
+    }
+    if (travelled > settle_m) {
+      out.max_cross_track_m = std::max(
+          out.max_cross_track_m, rover::nav::ProjectOntoPath(truth, X.translation()).distance_m);
+      if (o.remaining_m > p.approach_distance_m + 1)
+        out.min_speed_mps = std::min(out.min_speed_mps, o.cmd.v_mps);
+    }
+    X = Integrate(X, o.cmd.v_mps, o.cmd.omega_radps, 0.1);
+    measured = o.cmd.v_mps;
+    travelled += o.cmd.v_mps * 0.1;
+  }
+  return out;
+}
+
+Path2 Arc(const Eigen::Vector2d& c, double r, double a0, double a1, double step) {
+  Path2 out;
+  const int n = static_cast<int>(std::ceil(std::abs(a1 - a0) * r / step));
+  for (int i = 0; i <= n; ++i) {
+    const double a = a0 + (a1 - a0) * i / n;
+    out.push_back(c + r * Eigen::Vector2d(std::cos(a), std::sin(a)));
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("Pure pursuit steers left toward a carrot on its left") {
+  PurePursuitState state;
+  const auto o = rover::nav::PurePursuitStep(Eigen::Isometry2d::Identity(),
+                                             {{0, 0}, {2, 2}, {4, 4}}, 1.0, 1.0, {}, &state);
+  CHECK(o.cmd.curvature_per_m > 0.0);
+  CHECK(o.cmd.omega_radps == doctest::Approx(o.cmd.v_mps * o.cmd.curvature_per_m));
+}
+
+TEST_CASE("Pure pursuit curvature is 2y/d^2 toward the carrot and clamps behind the rover") {
+  PurePursuitParams p;
+  p.min_lookahead_m = 2.0;
+  p.max_lookahead_m = 2.0;
+  p.max_curvature_per_m = 10.0;
+  PurePursuitState state;
+  // the rover 1 m left of a straight path along +x: carrot at (x0 + ~2, 0)
+  const auto o =
+      rover::nav::PurePursuitStep(MakePose2(0, 1, 0), {{-10, 0}, {10, 0}}, 1.0, 1.0, p, &state);
+  const Eigen::Vector2d c = o.carrot_W - Eigen::Vector2d(0, 1);
+  CHECK(o.cmd.curvature_per_m == doctest::Approx(2 * c.y() / c.squaredNorm()));
+  CHECK(o.cross_track_m == doctest::Approx(1.0));
+  // facing away from the path: full lock toward it
+  PurePursuitState s2;
+  p.max_curvature_per_m = 0.5;
+  const auto back =
+      rover::nav::PurePursuitStep(MakePose2(0, 0, M_PI), {{0, 0}, {10, 0}}, 1.0, 0.0, p, &s2);
+  CHECK(std::abs(back.cmd.curvature_per_m) == doctest::Approx(0.5));
+}
+
+TEST_CASE("Pure pursuit look-ahead follows gain times speed within its clamps") {
+  PurePursuitParams p;
+  p.lookahead_gain_s = 1.5;
+  p.min_lookahead_m = 1.0;
+  p.max_lookahead_m = 4.0;
+  const Path2 path{{0, 0}, {100, 0}};
+  for (const auto& [speed, expected] : {std::pair{0.2, 1.0}, {2.0, 3.0}, {5.0, 4.0}}) {
+    PurePursuitState s;
+    const auto o = rover::nav::PurePursuitStep(MakePose2(0, 0, 0), path, 2.0, speed, p, &s);
+    CHECK(o.lookahead_m == doctest::Approx(expected));
+  }
+}
+
+TEST_CASE("Pure pursuit on a kinematic rover converges onto a 10 m circle from 1 m off") {
+  PurePursuitParams p;
+  p.max_curvature_per_m = 0.5;
+  p.regulated_min_radius_m = 4.0;
+  const Path2 circle = Arc({0, 0}, 10.0, -M_PI / 2, 1.5 * M_PI - 0.2, 0.2);
+  const Path2 truth = Arc({0, 0}, 10.0, -M_PI / 2, 1.5 * M_PI, 0.01);
+  // on the circle the pure-pursuit arc is the circle itself: exact up to the polyline chords
+  const auto on = Track(circle, truth, MakePose2(0, -10, 0), 2.0, p, 0.0, 100.0);
+  CHECK(on.reached);
+  CHECK(on.max_cross_track_m < 0.01);
+  // 1 m inside and 0.3 rad off: converged within 0.05 m after 10 m of travel
+  const auto off = Track(circle, truth, MakePose2(0, -9, 0.3), 2.0, p, 10.0, 100.0);
+  CHECK(off.reached);
+  CHECK(off.max_cross_track_m < 0.05);
+  MESSAGE("circle R=10 m at 2 m/s: max cross-track " << on.max_cross_track_m << " m on it, "
+                                                     << off.max_cross_track_m
+                                                     << " m after 10 m from 1 m off");
+}
+
+TEST_CASE("Pure pursuit tracks an S-curve of two 6 m arcs at 2 m/s, slowing in the turns") {
+  PurePursuitParams p;
+  p.max_curvature_per_m = 0.5;
+  p.regulated_min_radius_m = 8.0;
+  Path2 s = Arc({0, 6}, 6.0, -M_PI / 2, 0.0, 0.1);  // left turn, ends at (6, 6) heading north
+  const Path2 second = Arc({12, 6}, 6.0, M_PI, M_PI / 2, 0.1);  // right turn to (12, 12) east
+  s.insert(s.end(), second.begin() + 1, second.end());
+  s.push_back({20, 12});
+  const auto r =
+      Track(s, rover::nav::ResamplePath(s, 0.01), MakePose2(0, 0, 0), 2.0, p, 0.0, 100.0);
+  CHECK(r.reached);
+  CHECK(r.max_cross_track_m < 0.15);
+  // regulated to about 6 m / 8 m of the target speed in the arcs
+  CHECK(r.min_speed_mps < 0.8 * 2.0);
+  MESSAGE("S-curve R=6 m at 2 m/s: max cross-track " << r.max_cross_track_m << " m, min speed "
+                                                     << r.min_speed_mps << " m/s");
+}
+
+TEST_CASE("Pure pursuit stops within the goal tolerance and slows on the approach") {
+  PurePursuitParams p;
+  p.approach_distance_m = 2.0;
+  p.goal_tolerance_m = 0.3;
+  PurePursuitState s;
+  const Path2 path{{0, 0}, {10, 0}};
+  const auto far = rover::nav::PurePursuitStep(MakePose2(5, 0, 0), path, 2.0, 2.0, p, &s);
+  const auto near = rover::nav::PurePursuitStep(MakePose2(9, 0, 0), path, 2.0, 2.0, p, &s);
+  const auto at = rover::nav::PurePursuitStep(MakePose2(9.8, 0, 0), path, 2.0, 2.0, p, &s);
+  CHECK(far.cmd.v_mps == doctest::Approx(2.0));
+  CHECK(near.cmd.v_mps == doctest::Approx(1.0));
+  CHECK(at.goal_reached);
+  CHECK(at.cmd.v_mps == 0.0);
+}
+
+TEST_CASE("PurePursuitParams::Validate names the bad field") {
+  PurePursuitParams p;
+  p.max_lookahead_m = 0.5;  // below min_lookahead_m
+  CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("max_lookahead_m"), std::invalid_argument);
+  p = {};
+  p.goal_tolerance_m = 0;
+  CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("goal_tolerance_m"), std::invalid_argument);
+}
