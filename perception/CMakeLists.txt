@@ -5,11 +5,13 @@
 file(GLOB ROVER_PERCEPTION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 if(ROVER_PERCEPTION_SOURCES)
   add_library(rover_perception STATIC ${ROVER_PERCEPTION_SOURCES})
+  set(ROVER_PERCEPTION_USAGE PUBLIC)
 else()
   add_library(rover_perception INTERFACE)
+  set(ROVER_PERCEPTION_USAGE INTERFACE)
 endif()
-target_include_directories(rover_perception INTERFACE ${ROVER_SOURCE_ROOT})
-target_link_libraries(rover_perception INTERFACE rover_nav)
+target_include_directories(rover_perception ${ROVER_PERCEPTION_USAGE} ${ROVER_SOURCE_ROOT})
+target_link_libraries(rover_perception ${ROVER_PERCEPTION_USAGE} rover_nav)
 
 # rover_perception_octomap: the safe mode's obstacle map.
 file(GLOB ROVER_PERCEPTION_OCTOMAP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/octomap/*.cc)
@@ -33,6 +35,9 @@ if(ROVER_PERCEPTION_VLM_SOURCES OR ROVER_PERCEPTION_VLM_BACKEND)
   if(ROVER_WITH_CURL)
     target_link_libraries(rover_perception_vlm PRIVATE CURL::libcurl)
   endif()
+  # OpenCV only to shrink and JPEG-encode the image sent to the model.
+  target_include_directories(rover_perception_vlm SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_link_libraries(rover_perception_vlm PRIVATE ${OpenCV_LIBS})
 endif()
 
 # rover_perception_cv: the onboard image classifier (OpenCV features + cv::ml).

@@ -1,0 +1,170 @@
+#include "perception/obstacle_grid.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "nav/demand.h"
+#include "nav/validate.h"
+
+namespace rover::perception {
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+struct Sample {
+  double x, y, z;
+};
+
+// z = a + b·x + c·y by least squares; false when degenerate
+bool FitPlane(const std::vector<Sample>& s, const std::vector<char>& use, Eigen::Vector3d* abc) {
+  Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d atz = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    if (!use[k]) continue;
+    const Eigen::Vector3d row(1.0, s[k].x, s[k].y);
+    ata += row * row.transpose();
+    atz += row * s[k].z;
+    ++n;
+  }
+  if (n < 3) return false;
+  const Eigen::LDLT<Eigen::Matrix3d> ldlt(ata);
+  if (ldlt.info() != Eigen::Success || std::abs(ldlt.vectorD().minCoeff()) < 1e-9) return false;
+  *abc = ldlt.solve(atz);
+  return abc->allFinite();
+}
+
+double Median(std::vector<double>* v) {
+  const auto mid = v->begin() + v->size() / 2;
+  std::nth_element(v->begin(), mid, v->end());
+  return *mid;
+}
+
+}  // namespace
+
+void ObstacleMapParams::Validate() const {
+  nav::CheckRange("resolution_m", resolution_m, 0.05, 5.0);
+  nav::CheckRange("size_m", size_m, 1.0, 200.0);
+  nav::CheckRange("octree_resolution_m", octree_resolution_m, 0.01, resolution_m);
+  const double ratio = resolution_m / octree_resolution_m;
+  nav::CheckThat(std::abs(ratio - std::round(ratio)) < 1e-6, "octree_resolution_m",
+                 "must divide resolution_m (got " + std::to_string(octree_resolution_m) + " and " +
+                     std::to_string(resolution_m) + ")");
+  nav::CheckRange("min_range_m", min_range_m, 0.0, 1000.0);
+  nav::CheckRange("max_range_m", max_range_m, 0.0, 1000.0);
+  nav::CheckThat(min_range_m < max_range_m, "min_range_m", "must be < max_range_m");
+  nav::CheckRange("hazard_height_m", hazard_height_m, 1e-3, 10.0);
+  nav::CheckRange("hazard_depth_m", hazard_depth_m, 1e-3, 10.0);
+  nav::CheckRange("ground_window_m", ground_window_m, resolution_m, 100.0);
+  nav::CheckRange("ground_inlier_min_m", ground_inlier_min_m, 1e-4, 10.0);
+  nav::CheckRange("min_hazard_columns", min_hazard_columns, 1, 10000);
+  nav::CheckRange("clear_band_m", clear_band_m, 0.0, 5.0);
+  nav::CheckRange("height_span_m", height_span_m, 0.1, 1000.0);
+  nav::CheckRange("keep_radius_m", keep_radius_m, 0.5 * size_m, 1e5);
+}
+
+int ObstacleMapParams::cells() const {
+  return static_cast<int>(std::lround(size_m / resolution_m));
+}
+
+int ObstacleMapParams::fine_per_cell() const {
+  return static_cast<int>(std::lround(resolution_m / octree_resolution_m));
+}
+
+nav::GridMap MakeObstacleGrid(const Eigen::Vector2d& p_WR, const ObstacleMapParams& params) {
+  const int n = params.cells();
+  const double res = params.resolution_m;
+  const Eigen::Vector2d center = p_WR.allFinite() ? p_WR : Eigen::Vector2d::Zero();
+  const Eigen::Vector2d origin((std::floor(center.x() / res) - n / 2) * res,
+                               (std::floor(center.y() / res) - n / 2) * res);
+  return nav::GridMap(origin, res, n, n);
+}
+
+void ExtractObstacles(const std::vector<float>& surface_m, int fine,
+                      const ObstacleMapParams& params, nav::GridMap* grid) {
+  ROVER_DEMAND(grid != nullptr && fine >= 1);
+  const int nx = grid->size_x(), ny = grid->size_y();
+  const int fx_size = nx * fine;
+  ROVER_DEMAND(surface_m.size() == static_cast<std::size_t>(fx_size) * ny * fine);
+  const double res = grid->resolution_m();
+  grid->AddLayer("occupancy", nav::kUnknownCost);
+  grid->AddLayer("ground_m", kNaN);
+  grid->AddLayer("rise_m", kNaN);
+  grid->AddLayer("sink_m", kNaN);
+  auto& occupancy = grid->layer("occupancy");
+  auto& ground = grid->layer("ground_m");
+  auto& rise = grid->layer("rise_m");
+  auto& sink = grid->layer("sink_m");
+
+  // 1. median surface height per output cell
+  std::vector<float> median(static_cast<std::size_t>(nx) * ny, kNaN);
+  std::vector<double> column;
+  for (int cy = 0; cy < ny; ++cy) {
+    for (int cx = 0; cx < nx; ++cx) {
+      column.clear();
+      for (int fy = cy * fine; fy < (cy + 1) * fine; ++fy)
+        for (int fx = cx * fine; fx < (cx + 1) * fine; ++fx)
+          if (const float z = surface_m[fy * fx_size + fx]; std::isfinite(z)) column.push_back(z);
+      if (!column.empty()) median[cy * nx + cx] = static_cast<float>(Median(&column));
+    }
+  }
+
+  // 2. robust local ground plane per observed cell, in cell units about the cell
+  const int radius = std::max(1, static_cast<int>(std::lround(0.5 * params.ground_window_m / res)));
+  std::vector<Sample> samples;
+  std::vector<char> use;
+  std::vector<double> abs_residual;
+  for (int cy = 0; cy < ny; ++cy) {
+    for (int cx = 0; cx < nx; ++cx) {
+      const int index = cy * nx + cx;
+      if (std::isnan(median[index])) continue;
+      samples.clear();
+      for (int jy = std::max(0, cy - radius); jy <= std::min(ny - 1, cy + radius); ++jy)
+        for (int jx = std::max(0, cx - radius); jx <= std::min(nx - 1, cx + radius); ++jx)
+          if (const float z = median[jy * nx + jx]; !std::isnan(z))
+            samples.push_back({double(jx - cx), double(jy - cy), z});
+      use.assign(samples.size(), 1);
+      Eigen::Vector3d abc;
+      if (!FitPlane(samples, use, &abc)) continue;
+      for (int iteration = 0; iteration < 3; ++iteration) {
+        abs_residual.clear();
+        for (const auto& s : samples)
+          abs_residual.push_back(std::abs(s.z - abc.dot(Eigen::Vector3d(1, s.x, s.y))));
+        std::vector<double> sorted = abs_residual;
+        const double band = std::max(2.5 * 1.4826 * Median(&sorted), params.ground_inlier_min_m);
+        for (std::size_t k = 0; k < samples.size(); ++k) use[k] = abs_residual[k] <= band;
+        Eigen::Vector3d refit;
+        if (!FitPlane(samples, use, &refit)) break;
+        abc = refit;
+      }
+
+      // 3. rise and sink of the fine columns against the plane
+      const double slope_x = abc[1] / res, slope_y = abc[2] / res;  // dz per metre
+      double max_rise = -std::numeric_limits<double>::infinity();
+      double max_sink = -std::numeric_limits<double>::infinity();
+      int hazard_columns = 0;
+      for (int fy = cy * fine; fy < (cy + 1) * fine; ++fy) {
+        for (int fx = cx * fine; fx < (cx + 1) * fine; ++fx) {
+          const float z = surface_m[fy * fx_size + fx];
+          if (!std::isfinite(z)) continue;
+          // offset of the fine column centre from the output cell centre, metres
+          const double dx = ((fx - cx * fine) + 0.5) * res / fine - 0.5 * res;
+          const double dy = ((fy - cy * fine) + 0.5) * res / fine - 0.5 * res;
+          const double r = z - (abc[0] + slope_x * dx + slope_y * dy);
+          max_rise = std::max(max_rise, r);
+          max_sink = std::max(max_sink, -r);
+          if (r > params.hazard_height_m || -r > params.hazard_depth_m) ++hazard_columns;
+        }
+      }
+      ground[index] = static_cast<float>(abc[0]);
+      rise[index] = static_cast<float>(std::max(0.0, max_rise));
+      sink[index] = static_cast<float>(std::max(0.0, max_sink));
+      occupancy[index] =
+          hazard_columns >= params.min_hazard_columns ? nav::kLethalCost : nav::kFreeCost;
+    }
+  }
+}
+
+}  // namespace rover::perception

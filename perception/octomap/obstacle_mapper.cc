@@ -1,0 +1,193 @@
+#include "perception/octomap/obstacle_mapper.h"
+
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+namespace rover::perception {
+namespace {
+
+// key (x, y, z) packed so that sorting groups columns and orders each column by height
+std::uint64_t Pack(const octomap::OcTreeKey& k) {
+  return (std::uint64_t(k[0]) << 32) | (std::uint64_t(k[1]) << 16) | std::uint64_t(k[2]);
+}
+octomap::OcTreeKey Unpack(std::uint64_t p) {
+  return octomap::OcTreeKey(static_cast<octomap::key_type>(p >> 32),
+                            static_cast<octomap::key_type>((p >> 16) & 0xffff),
+                            static_cast<octomap::key_type>(p & 0xffff));
+}
+
+}  // namespace
+
+struct ObstacleMapper::Tree {
+  explicit Tree(double resolution) : octree(resolution) {}
+  octomap::OcTree octree;
+  std::vector<std::uint64_t> keys;  // scratch, reused across inserts
+};
+
+ObstacleMapper::ObstacleMapper(const ObstacleMapParams& params) : params_(params) {
+  params_.Validate();
+  tree_ = std::make_unique<Tree>(params_.octree_resolution_m);
+}
+
+ObstacleMapper::~ObstacleMapper() = default;
+
+std::size_t ObstacleMapper::num_leaves() const { return tree_->octree.getNumLeafNodes(); }
+
+void ObstacleMapper::Clear() { tree_->octree.clear(); }
+
+ObstacleInsertStats ObstacleMapper::Insert(const std::vector<Eigen::Vector3f>& points_L,
+                                           const Eigen::Isometry3d& X_WL) {
+  ObstacleInsertStats stats;
+  stats.points_in = static_cast<int>(points_L.size());
+  if (!X_WL.matrix().allFinite()) {
+    stats.points_invalid = stats.points_in;
+    return stats;
+  }
+  auto& octree = tree_->octree;
+  auto& keys = tree_->keys;
+  keys.clear();
+  keys.reserve(points_L.size());
+
+  // bin the valid, in-range points by voxel key
+  const double min_r2 = params_.min_range_m * params_.min_range_m;
+  const double max_r2 = params_.max_range_m * params_.max_range_m;
+  const Eigen::Matrix3d R = X_WL.linear();
+  const Eigen::Vector3d t = X_WL.translation();
+  for (const auto& p_L : points_L) {
+    if (!p_L.allFinite()) {
+      ++stats.points_invalid;
+      continue;
+    }
+    const Eigen::Vector3d p = p_L.cast<double>();
+    const double r2 = p.squaredNorm();
+    if (r2 < min_r2 || r2 > max_r2) {
+      ++stats.points_out_of_range;
+      continue;
+    }
+    const Eigen::Vector3d p_W = R * p + t;
+    octomap::OcTreeKey key;
+    if (!octree.coordToKeyChecked(p_W.x(), p_W.y(), p_W.z(), key)) {
+      ++stats.points_out_of_range;
+      continue;
+    }
+    keys.push_back(Pack(key));
+    ++stats.points_used;
+  }
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+
+  // one occupied update per distinct voxel; clear the band above each column's top hit
+  const int band =
+      static_cast<int>(std::lround(params_.clear_band_m / params_.octree_resolution_m));
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    const octomap::OcTreeKey key = Unpack(keys[i]);
+    octree.updateNode(key, true, /*lazy_eval=*/true);
+    ++stats.voxels_hit;
+    const bool column_top = i + 1 == keys.size() || (keys[i + 1] >> 16) != (keys[i] >> 16);
+    if (!column_top) continue;
+    for (int dz = 1; dz <= band && key[2] + dz <= 0xffff; ++dz) {
+      octomap::OcTreeKey above = key;
+      above[2] = static_cast<octomap::key_type>(key[2] + dz);
+      const octomap::OcTreeNode* node = octree.search(above);
+      if (node == nullptr || !octree.isNodeOccupied(node)) continue;
+      octree.updateNode(above, false, /*lazy_eval=*/true);
+      ++stats.voxels_cleared;
+    }
+  }
+  octree.updateInnerOccupancy();
+  return stats;
+}
+
+ObstacleInsertStats ObstacleMapper::InsertWithRayCasting(
+    const std::vector<Eigen::Vector3f>& points_L, const Eigen::Isometry3d& X_WL) {
+  ObstacleInsertStats stats;
+  stats.points_in = static_cast<int>(points_L.size());
+  if (!X_WL.matrix().allFinite()) {
+    stats.points_invalid = stats.points_in;
+    return stats;
+  }
+  octomap::Pointcloud cloud;
+  cloud.reserve(points_L.size());
+  const double min_r2 = params_.min_range_m * params_.min_range_m;
+  for (const auto& p_L : points_L) {
+    if (!p_L.allFinite()) {
+      ++stats.points_invalid;
+      continue;
+    }
+    if (p_L.cast<double>().squaredNorm() < min_r2) {
+      ++stats.points_out_of_range;
+      continue;
+    }
+    const Eigen::Vector3d p_W = X_WL * p_L.cast<double>();
+    cloud.push_back(static_cast<float>(p_W.x()), static_cast<float>(p_W.y()),
+                    static_cast<float>(p_W.z()));
+    ++stats.points_used;
+  }
+  const Eigen::Vector3d o = X_WL.translation();
+  tree_->octree.insertPointCloud(cloud, octomap::point3d(o.x(), o.y(), o.z()), params_.max_range_m);
+  return stats;
+}
+
+nav::GridMap ObstacleMapper::Extract(const Eigen::Vector3d& p_WR) {
+  const bool valid = p_WR.allFinite();
+  nav::GridMap grid =
+      MakeObstacleGrid(valid ? Eigen::Vector2d(p_WR.head<2>()) : Eigen::Vector2d::Zero(), params_);
+  const int fine = params_.fine_per_cell();
+  const int fx_size = grid.size_x() * fine, fy_size = grid.size_y() * fine;
+  std::vector<float> surface(static_cast<std::size_t>(fx_size) * fy_size,
+                             std::numeric_limits<float>::quiet_NaN());
+  if (!valid) {
+    ExtractObstacles(surface, fine, params_, &grid);
+    return grid;
+  }
+  auto& octree = tree_->octree;
+
+  // forget what is far behind: prune when the rover moved a quarter of the keep radius
+  if ((p_WR.head<2>() - last_prune_W_).norm() > 0.25 * params_.keep_radius_m) {
+    std::vector<octomap::OcTreeKey> far;
+    for (auto it = octree.begin_leafs(), end = octree.end_leafs(); it != end; ++it) {
+      if (Eigen::Vector2d(it.getX() - p_WR.x(), it.getY() - p_WR.y()).norm() >
+          params_.keep_radius_m)
+        far.push_back(it.getKey());
+    }
+    for (const auto& key : far) octree.deleteNode(key);
+    last_prune_W_ = p_WR.head<2>();
+  }
+
+  // the top of the occupied voxels per fine column of the window
+  const double res = params_.octree_resolution_m;
+  const Eigen::Vector2d lo = grid.origin_W(), hi = grid.origin_W() + grid.length_m();
+  const octomap::point3d bbx_min(lo.x() + 0.5 * res, lo.y() + 0.5 * res,
+                                 p_WR.z() - params_.height_span_m);
+  const octomap::point3d bbx_max(hi.x() - 0.5 * res, hi.y() - 0.5 * res,
+                                 p_WR.z() + params_.height_span_m);
+  for (auto it = octree.begin_leafs_bbx(bbx_min, bbx_max), end = octree.end_leafs_bbx(); it != end;
+       ++it) {
+    if (!octree.isNodeOccupied(*it)) continue;
+    // a leaf may be a merged block of voxels: spread it over the columns it covers
+    const double half = 0.5 * it.getSize();
+    const double top = it.getZ() + half - 0.5 * res;
+    const int fx0 =
+        std::max(0, static_cast<int>(std::floor((it.getX() - half - lo.x()) / res + 1e-6)));
+    const int fy0 =
+        std::max(0, static_cast<int>(std::floor((it.getY() - half - lo.y()) / res + 1e-6)));
+    const int fx1 =
+        std::min(fx_size, static_cast<int>(std::floor((it.getX() + half - lo.x()) / res + 1e-6)));
+    const int fy1 =
+        std::min(fy_size, static_cast<int>(std::floor((it.getY() + half - lo.y()) / res + 1e-6)));
+    for (int fy = fy0; fy < fy1; ++fy) {
+      for (int fx = fx0; fx < fx1; ++fx) {
+        float& s = surface[fy * fx_size + fx];
+        if (std::isnan(s) || top > s) s = static_cast<float>(top);
+      }
+    }
+  }
+  ExtractObstacles(surface, fine, params_, &grid);
+  return grid;
+}
+
+}  // namespace rover::perception

@@ -1,0 +1,52 @@
+#pragma once
+/// Traversal cost of an elevation map for the conservative mode (the paper's §III-E, after the
+/// geometric traversability filters of Wermelinger et al. 2016 used with elevation_mapping):
+/// per cell
+///  - slope: inclination of the least-squares plane over a window the size of the rover's
+///    footprint (the shorter side);
+///  - step: the spread (max − min) of the heights about that plane within a wheel-sized window,
+///    i.e. the tallest edge a wheel meets there, free of the slope's own rise;
+///  - roughness: the rms residual of the footprint plane.
+/// A cell is lethal (100) when any of them exceeds the rover's limit; otherwise
+///   cost = 99 · (w_s·slope/max_slope + w_t·step/max_step + w_r·rough/max_rough) / (w_s+w_t+w_r),
+/// which grows strictly with each term and stays below 99. Cells without a height, or whose
+/// footprint window holds too few heights, are unknown (−1).
+#include "nav/grid_map.h"
+#include "perception/rover_limits.h"
+
+namespace rover::perception {
+
+struct TraversabilityCostParams {
+  RoverLimits limits;              ///< max slope / step and the footprint for the plane fit
+  double max_roughness_m{0.15};    ///< rms residual of the footprint plane that is lethal, (0, 2] m
+  double step_window_m{0.25};      ///< side of the window for the step height, [0, 5] m
+  double slope_weight{0.5};        ///< weight of slope / max_slope in the cost, ≥ 0
+  double step_weight{0.3};         ///< weight of step / max_step, ≥ 0
+  double roughness_weight{0.2};    ///< weight of roughness / max_roughness, ≥ 0
+  double min_known_fraction{0.3};  ///< fraction of the footprint window that must be known, (0, 1]
+
+  template <class A>
+  void Serialize(A* a) {
+    a->Visit("limits", &limits);
+    a->Visit("max_roughness_m", &max_roughness_m);
+    a->Visit("step_window_m", &step_window_m);
+    a->Visit("slope_weight", &slope_weight);
+    a->Visit("step_weight", &step_weight);
+    a->Visit("roughness_weight", &roughness_weight);
+    a->Visit("min_known_fraction", &min_known_fraction);
+  }
+  void Validate() const;  ///< throws std::invalid_argument naming the field
+};
+
+/// Adds the layers "slope_rad", "step_m", "roughness_m" (NaN where unknown) and "cost"
+/// (0..100, −1 unknown) to a copy of `elevation`, computed from its "elevation_m" layer.
+/// @throws std::invalid_argument from params.Validate(); std::out_of_range without "elevation_m".
+nav::GridMap ComputeTraversabilityCost(const nav::GridMap& elevation,
+                                       const TraversabilityCostParams& params);
+
+/// The cost formula alone (for one cell): lethal when a value exceeds its limit.
+/// @pre the values are finite and ≥ 0.
+float TraversabilityCost(double slope_rad, double step_m, double roughness_m,
+                         const TraversabilityCostParams& params);
+
+}  // namespace rover::perception

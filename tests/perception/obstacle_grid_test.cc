@@ -1,0 +1,134 @@
+#include "perception/obstacle_grid.h"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "tests/perception/synthetic_scene.h"
+
+namespace rover::perception {
+namespace {
+
+using testing::SyntheticTerrain;
+
+// The surface raster of a height field sampled at every fine column centre of the grid.
+std::vector<float> SurfaceOf(const SyntheticTerrain& terrain, const nav::GridMap& grid, int fine) {
+  const int fx_size = grid.size_x() * fine, fy_size = grid.size_y() * fine;
+  const double res = grid.resolution_m() / fine;
+  std::vector<float> s(static_cast<std::size_t>(fx_size) * fy_size);
+  for (int fy = 0; fy < fy_size; ++fy)
+    for (int fx = 0; fx < fx_size; ++fx)
+      s[fy * fx_size + fx] = static_cast<float>(terrain.Height(
+          grid.origin_W().x() + (fx + 0.5) * res, grid.origin_W().y() + (fy + 0.5) * res));
+  return s;
+}
+
+nav::GridMap Extracted(const SyntheticTerrain& terrain, const ObstacleMapParams& params,
+                       const Eigen::Vector2d& p = {0.0, 0.0}) {
+  nav::GridMap grid = MakeObstacleGrid(p, params);
+  ExtractObstacles(SurfaceOf(terrain, grid, params.fine_per_cell()), params.fine_per_cell(), params,
+                   &grid);
+  return grid;
+}
+
+int Count(const nav::GridMap& grid, float value) {
+  int n = 0;
+  for (float v : grid.layer("occupancy")) n += v == value;
+  return n;
+}
+
+TEST_CASE("The obstacle grid is rover-centred, 20 m at 0.5 m, aligned to the cell grid") {
+  const ObstacleMapParams params;
+  const nav::GridMap grid = MakeObstacleGrid({12.3, -4.1}, params);
+  CHECK(grid.size_x() == 40);
+  CHECK(grid.size_y() == 40);
+  CHECK(grid.origin_W().x() == doctest::Approx(2.0));
+  CHECK(grid.origin_W().y() == doctest::Approx(-14.5));
+  CHECK(grid.Contains({12.3, -4.1}));
+}
+
+TEST_CASE("An inclined plane of 20 degrees has no obstacles: the ground is local, not global") {
+  SyntheticTerrain slope;
+  slope.gx = std::tan(20.0 * std::numbers::pi / 180.0);
+  slope.gy = 0.1;
+  const nav::GridMap grid = Extracted(slope, {});
+  CHECK(Count(grid, nav::kLethalCost) == 0);
+  CHECK(Count(grid, nav::kFreeCost) == grid.num_cells());
+  // the local ground plane reproduces the terrain at the cell centre
+  const auto c = grid.CenterOf({10, 30});
+  CHECK(grid.at("ground_m", {10, 30}) == doctest::Approx(slope.Ground(c.x(), c.y())).epsilon(1e-4));
+}
+
+TEST_CASE("Rocks above the hazard height are occupied, lower ones are free, on a slope") {
+  SyntheticTerrain terrain;
+  terrain.gx = 0.15;
+  terrain.rocks = {{{3.0, 2.0}, 0.4, 0.4}, {{-4.0, -3.0}, 0.6, 0.7}, {{6.0, -5.0}, 0.4, 0.15}};
+  terrain.boxes = {{{-2.0, 5.0}, 0.2, 0.2, 0.3}};
+  const ObstacleMapParams params;  // hazard 0.25 m
+  const nav::GridMap grid = Extracted(terrain, params);
+  const auto occupied_at = [&](const Eigen::Vector2d& p) {
+    return grid.at("occupancy", *grid.CellOf(p)) == nav::kLethalCost;
+  };
+  CHECK(occupied_at({3.0, 2.0}));
+  CHECK(occupied_at({-4.0, -3.0}));
+  CHECK(occupied_at({-2.0, 5.0}));
+  CHECK_FALSE(occupied_at({6.0, -5.0}));
+  CHECK(grid.at("rise_m", *grid.CellOf({-4.0, -3.0})) == doctest::Approx(0.7).epsilon(0.05));
+  // nothing else: every occupied cell holds part of a tall rock or box
+  const std::vector<std::pair<Eigen::Vector2d, double>> tall = {
+      {{3.0, 2.0}, 0.4}, {{-4.0, -3.0}, 0.6}, {{-2.0, 5.0}, 0.3}};
+  for (int i = 0; i < grid.num_cells(); ++i) {
+    if (grid.layer("occupancy")[i] != nav::kLethalCost) continue;
+    bool near = false;
+    for (const auto& [c, r] : tall)
+      near = near || (grid.CenterOf(grid.CellOfIndex(i)) - c).norm() < r + 0.36;
+    CHECK(near);
+  }
+}
+
+TEST_CASE("A pit deeper than the hazard depth is occupied, a shallow one is free") {
+  SyntheticTerrain terrain;
+  terrain.pits = {{{4.0, 0.0}, 0.6, 0.5}, {{-4.0, 0.0}, 0.6, 0.1}};
+  const nav::GridMap grid = Extracted(terrain, {});
+  CHECK(grid.at("occupancy", *grid.CellOf({4.0, 0.0})) == nav::kLethalCost);
+  CHECK(grid.at("sink_m", *grid.CellOf({4.0, 0.0})) == doctest::Approx(0.5).epsilon(1e-3));
+  CHECK(grid.at("occupancy", *grid.CellOf({-4.0, 0.0})) == nav::kFreeCost);
+}
+
+TEST_CASE("Unobserved cells stay unknown; NaN columns are skipped") {
+  SyntheticTerrain flat;
+  const ObstacleMapParams params;
+  nav::GridMap grid = MakeObstacleGrid({0.0, 0.0}, params);
+  const int fine = params.fine_per_cell();
+  std::vector<float> surface = SurfaceOf(flat, grid, fine);
+  const int fx_size = grid.size_x() * fine;
+  // the west half unobserved, one column NaN in an otherwise observed cell
+  for (std::size_t i = 0; i < surface.size(); ++i)
+    if (static_cast<int>(i % fx_size) < fx_size / 2)
+      surface[i] = std::numeric_limits<float>::quiet_NaN();
+  surface[30 * fine * fx_size + 30 * fine] = std::numeric_limits<float>::quiet_NaN();
+  ExtractObstacles(surface, fine, params, &grid);
+  CHECK(Count(grid, nav::kUnknownCost) == grid.num_cells() / 2);
+  CHECK(Count(grid, nav::kFreeCost) == grid.num_cells() / 2);
+  CHECK(grid.at("occupancy", {30, 30}) == nav::kFreeCost);
+  // nothing observed at all: all unknown
+  nav::GridMap empty = MakeObstacleGrid({0.0, 0.0}, params);
+  ExtractObstacles(std::vector<float>(surface.size(), std::numeric_limits<float>::quiet_NaN()),
+                   fine, params, &empty);
+  CHECK(Count(empty, nav::kUnknownCost) == empty.num_cells());
+}
+
+TEST_CASE("ObstacleMapParams rejects an octree resolution that does not divide the output") {
+  ObstacleMapParams p;
+  p.octree_resolution_m = 0.15;
+  CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("octree_resolution_m"),
+                       std::invalid_argument);
+  p = {};
+  p.hazard_height_m = 0.0;
+  CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("hazard_height_m"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace rover::perception
