@@ -17,8 +17,8 @@ namespace rover::internal {
 }
 }  // namespace rover::internal
 
-#define ROVER_DEMAND(condition)                                                    \
-  do {                                                                             \
+#define ROVER_DEMAND(condition)                                                        \
+  do {                                                                                 \
     if (!(condition)) ::rover::internal::DemandFailed(#condition, __FILE__, __LINE__); \
   } while (false)
 #endif  // ROVER_DEMAND

@@ -1,0 +1,53 @@
+#pragma once
+/// Dead reckoning from the IMU and wheel odometry, the way MER/MSL navigate between visual
+/// odometry updates: attitude by integrating the gyro, with roll and pitch pulled toward the
+/// measured gravity direction (complementary filter, gain OdometryParams::attitude_gain per
+/// update, applied only when |specific force| is within 5 % of g); the rover-frame velocity from
+/// the wheel encoders (spin × assumed radius along each wheel's steering heading, averaged),
+/// rotated into the world with the estimated attitude and integrated. Heading drifts with the
+/// gyro bias; position drifts with slip (the encoders count spin, not ground distance) and with
+/// the radius error. The truth stays in World; this never reads it.
+#include <Eigen/Geometry>
+#include <array>
+#include <random>
+
+#include "sim/imu.h"
+#include "sim/rover_model.h"
+
+namespace rover::sim {
+
+/// What the wheel encoders and steering resolvers read.
+struct WheelEncoders {
+  std::array<double, RoverModel::kNumWheels> spin_radps{};
+  std::array<double, RoverModel::kNumWheels> steer_rad{};
+};
+/// The encoder readings of a state (noise is the estimator's).
+WheelEncoders ReadEncoders(const RoverState& state);
+
+struct PoseEstimate {
+  double t_s{0.0};
+  Eigen::Isometry3d X_WR{Eigen::Isometry3d::Identity()};
+  Eigen::Vector3d v_R_mps{0, 0, 0};  ///< odometry velocity, rover frame
+  double distance_m{0.0};            ///< odometry path length
+  double yaw_rad() const;
+};
+
+class PoseEstimator {
+ public:
+  /// Starts at the known pose X_WR0 (a rover knows where it starts); draws the fixed radius
+  /// error. @pre model.Validate() passed.
+  PoseEstimator(const RoverModel& model, const Eigen::Isometry3d& X_WR0, double gravity_mps2,
+                std::mt19937_64& rng);
+  /// Integrates one IMU sample and encoder reading over dt_s.
+  void Update(const ImuSample& imu, const WheelEncoders& encoders, double dt_s,
+              std::mt19937_64& rng);
+  const PoseEstimate& estimate() const { return estimate_; }
+
+ private:
+  RoverModel model_;
+  double gravity_mps2_;
+  double radius_m_;  // the radius the odometry believes
+  PoseEstimate estimate_;
+};
+
+}  // namespace rover::sim

@@ -1,0 +1,905 @@
+#include "sim/world.h"
+
+#include <BulletCollision/CollisionDispatch/btInternalEdgeUtility.h>
+#include <BulletCollision/NarrowPhaseCollision/btRaycastCallback.h>
+#include <LinearMath/btGeometryUtil.h>
+#include <btBulletDynamicsCommon.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <thread>
+
+#include "sim/bullet_conversions.h"
+#include "sim/demand.h"
+#include "sim/validate.h"
+
+namespace rover::sim {
+
+void WorldParams::Validate() const {
+  CheckRange("physics_rate_hz", physics_rate_hz, 60.0, 10000.0);
+  CheckRange("mesh_resolution_m", mesh_resolution_m, 0.01, 10.0);
+  CheckRange("tile_cells", tile_cells, 8, 1024);
+  CheckRange("blowup_speed_mps", blowup_speed_mps, 1.0, 1e4);
+  CheckRange("ray_threads", ray_threads, 1, 16);
+}
+
+double RoverState::yaw_rad() const {
+  const Eigen::Vector3d x = X_WR.linear().col(0);
+  return std::atan2(x.y(), x.x());
+}
+double RoverState::pitch_rad() const {
+  // positive nose down (FLU, rotation about +y)
+  const Eigen::Vector3d x = X_WR.linear().col(0);
+  return -std::asin(std::clamp(x.z(), -1.0, 1.0));
+}
+double RoverState::roll_rad() const {
+  const Eigen::Vector3d y = X_WR.linear().col(1);
+  const Eigen::Vector3d z = X_WR.linear().col(2);
+  return std::atan2(y.z(), z.z());
+}
+double RoverState::forward_speed_mps() const { return v_W.dot(X_WR.linear().col(0)); }
+
+namespace {
+
+constexpr int kTerrainIndex = -1;  // btCollisionObject user index: terrain tile
+constexpr int kChassisIndex = -2;  // the rover
+constexpr int kBodyChild = 0;      // compound child 0 is the body box, 1..6 the wheels
+
+// internal-edge contact correction (Bullet's InternalEdgeDemo): smooths the normals of contacts
+// on shared triangle edges so bodies do not jolt at edges.
+bool AdjustInternalEdges(btManifoldPoint& cp, const btCollisionObjectWrapper* w0, int part0,
+                         int index0, const btCollisionObjectWrapper* w1, int part1, int index1) {
+  if (w1->getCollisionShape()->getShapeType() == TRIANGLE_SHAPE_PROXYTYPE)
+    btAdjustInternalEdgeContacts(cp, w1, w0, part1, index1);
+  else if (w0->getCollisionShape()->getShapeType() == TRIANGLE_SHAPE_PROXYTYPE)
+    btAdjustInternalEdgeContacts(cp, w0, w1, part0, index0);
+  return false;
+}
+
+// the closest triangle hit of one tile
+struct ClosestTriangleHit : public btTriangleRaycastCallback {
+  ClosestTriangleHit(const btVector3& from, const btVector3& to)
+      : btTriangleRaycastCallback(from, to, kF_FilterBackfaces) {}
+  btScalar reportHit(const btVector3&, btScalar fraction, int, int) override {
+    hit = true;
+    return fraction;  // narrows m_hitFraction: farther triangles are skipped
+  }
+  bool hit{false};
+};
+
+// a sweep that sees only static geometry (terrain and rocks)
+struct StaticSweep : public btCollisionWorld::ClosestConvexResultCallback {
+  StaticSweep(const btVector3& from, const btVector3& to)
+      : btCollisionWorld::ClosestConvexResultCallback(from, to) {
+    m_collisionFilterGroup = btBroadphaseProxy::DefaultFilter;
+    m_collisionFilterMask = btBroadphaseProxy::StaticFilter;
+  }
+};
+
+double Clamp1(double x) { return std::clamp(x, -1.0, 1.0); }
+
+double MoveToward(double current, double target, double max_delta) {
+  return current + std::clamp(target - current, -max_delta, max_delta);
+}
+
+}  // namespace
+
+struct World::Impl {
+  // a terrain tile: its vertex/index storage must outlive the shape that points into it
+  struct Tile {
+    std::vector<btScalar> vertices;  // x, y, z per vertex
+    std::vector<int> indices;        // 3 per triangle
+    std::unique_ptr<btTriangleIndexVertexArray> mesh;
+    std::unique_ptr<btBvhTriangleMeshShape> shape;
+    std::unique_ptr<btTriangleInfoMap> edge_info;
+    std::unique_ptr<btCollisionObject> object;
+    Eigen::Vector2d min_m, max_m;  // xy bounds
+    double min_z{0}, max_z{0};
+  };
+  struct RockBody {
+    std::unique_ptr<btConvexHullShape> shape;
+    std::unique_ptr<btCollisionObject> object;
+    std::vector<Eigen::Vector4d> planes_W;  // n·p + d ≤ 0 inside, exact (no margin)
+    Eigen::Vector3d center_W{0, 0, 0};
+    double radius_m{0.0};
+    int id{0};
+  };
+  // one collision world per ray-casting thread, holding its own objects over the shared shapes
+  struct QueryWorld {
+    std::unique_ptr<btDefaultCollisionConfiguration> config;
+    std::unique_ptr<btCollisionDispatcher> dispatcher;
+    std::unique_ptr<btDbvtBroadphase> broadphase;
+    std::unique_ptr<btCollisionWorld> world;
+    std::vector<std::unique_ptr<btCollisionObject>> objects;
+  };
+
+  Impl(const TerrainModel& t, const RoverModel& m, const WorldParams& p)
+      : terrain(t), model(m), params(p) {}
+  ~Impl();
+
+  void BuildTerrain();
+  void BuildRocks();
+  void BuildRover(const Pose2Spec& start);
+  void BuildQueryWorlds();
+  void EnsureEdgeInfoNear(const Eigen::Vector3d& p_W);
+  void UpdateWheels();
+  void CollectContacts();
+  bool CheckBlowUp();
+  void UpdateState();
+  double RayCast(const btVector3& o, const btVector3& d, double max_range) const;
+  double RayCastBullet(const btCollisionWorld& w, const btVector3& o, const btVector3& d,
+                       double max_range) const;
+
+  const TerrainModel& terrain;
+  const RoverModel model;
+  const WorldParams params;
+  double dt{1.0 / 240.0};
+  double gravity{3.71};
+  double t{0.0};
+  long steps{0};
+  std::string blowup;
+
+  // dynamics world
+  std::unique_ptr<btDefaultCollisionConfiguration> config;
+  std::unique_ptr<btCollisionDispatcher> dispatcher;
+  std::unique_ptr<btDbvtBroadphase> broadphase;
+  std::unique_ptr<btSequentialImpulseConstraintSolver> solver;
+  std::unique_ptr<btDiscreteDynamicsWorld> world;
+
+  // static geometry
+  std::vector<Tile> tiles;
+  int tiles_x{0}, tiles_y{0};
+  Eigen::Vector2d mesh_min{0, 0}, mesh_max{0, 0};
+  double tile_size_m{1.0};
+  std::vector<RockBody> rocks;
+  // rock lookup for rays: a 2D grid of bins listing the rocks whose bounding disc overlaps it
+  double rock_bin_m{2.0};
+  int rock_bins_x{0}, rock_bins_y{0};
+  std::vector<std::vector<int>> rock_bins;
+  std::vector<int> rock_index_of_id;  // rock id → index into rocks (−1 none)
+
+  // rover
+  std::unique_ptr<btBoxShape> body_shape;
+  std::vector<std::unique_ptr<btCylinderShape>> wheel_shapes;
+  std::unique_ptr<btCompoundShape> chassis_shape;
+  std::unique_ptr<btRigidBody> chassis;
+  std::unique_ptr<btSphereShape> sweep_shape;
+  Eigen::Isometry3d X_BR{Eigen::Isometry3d::Identity()};  // R in the chassis (COM) frame
+  std::array<double, RoverModel::kNumWheels> prev_suspension{};
+  btVector3 prev_velocity{0, 0, 0};
+
+  std::vector<QueryWorld> query_worlds;
+
+  RoverState state;
+  std::vector<Contact> contacts;
+};
+
+World::Impl::~Impl() {
+  // remove every object from its world before any of them, or a world, is destroyed
+  if (world) {
+    if (chassis) world->removeRigidBody(chassis.get());
+    for (auto& tile : tiles)
+      if (tile.object) world->removeCollisionObject(tile.object.get());
+    for (auto& rock : rocks)
+      if (rock.object) world->removeCollisionObject(rock.object.get());
+  }
+  for (auto& q : query_worlds)
+    for (auto& o : q.objects) q.world->removeCollisionObject(o.get());
+  query_worlds.clear();
+  world.reset();
+}
+
+void World::Impl::BuildTerrain() {
+  const RasterGeometry& g = terrain.grid;
+  ROVER_DEMAND(g.size_x >= 2 && g.size_y >= 2);
+  ROVER_DEMAND(static_cast<int>(terrain.height_m.size()) == g.num_cells());
+  const double ratio = params.mesh_resolution_m / g.resolution_m;
+  const int stride = static_cast<int>(std::lround(ratio));
+  if (stride < 1 || std::abs(ratio - stride) > 1e-6)
+    throw std::invalid_argument(
+        "mesh_resolution_m: must be a whole multiple of the raster "
+        "resolution " +
+        std::to_string(g.resolution_m) + ", got " + std::to_string(params.mesh_resolution_m));
+  // lattice of raster cells used as vertices; the last row/column is always included
+  auto lattice = [stride](int n) {
+    std::vector<int> v;
+    for (int i = 0; i < n; i += stride) v.push_back(i);
+    if (v.back() != n - 1) v.push_back(n - 1);
+    return v;
+  };
+  const std::vector<int> lx = lattice(g.size_x), ly = lattice(g.size_y);
+  const int quads_x = static_cast<int>(lx.size()) - 1, quads_y = static_cast<int>(ly.size()) - 1;
+  const int tc = params.tile_cells;
+  tiles_x = (quads_x + tc - 1) / tc;
+  tiles_y = (quads_y + tc - 1) / tc;
+  mesh_min = g.CenterOf(0, 0);
+  mesh_max = g.CenterOf(g.size_x - 1, g.size_y - 1);
+  tile_size_m = tc * params.mesh_resolution_m;
+  tiles.resize(static_cast<std::size_t>(tiles_x) * tiles_y);
+  for (int ty = 0; ty < tiles_y; ++ty) {
+    for (int tx = 0; tx < tiles_x; ++tx) {
+      Tile& tile = tiles[ty * tiles_x + tx];
+      const int qx0 = tx * tc, qx1 = std::min(quads_x, qx0 + tc);
+      const int qy0 = ty * tc, qy1 = std::min(quads_y, qy0 + tc);
+      const int nvx = qx1 - qx0 + 1, nvy = qy1 - qy0 + 1;
+      // vertices at the cell centres of the lattice
+      tile.vertices.reserve(3 * nvx * nvy);
+      tile.min_z = std::numeric_limits<double>::max();
+      tile.max_z = std::numeric_limits<double>::lowest();
+      for (int j = qy0; j <= qy1; ++j) {
+        for (int i = qx0; i <= qx1; ++i) {
+          const Eigen::Vector2d c = g.CenterOf(lx[i], ly[j]);
+          const double h = terrain.height_m[g.Index(lx[i], ly[j])];
+          tile.vertices.push_back(static_cast<btScalar>(c.x()));
+          tile.vertices.push_back(static_cast<btScalar>(c.y()));
+          tile.vertices.push_back(static_cast<btScalar>(h));
+          tile.min_z = std::min(tile.min_z, h);
+          tile.max_z = std::max(tile.max_z, h);
+        }
+      }
+      tile.min_m = g.CenterOf(lx[qx0], ly[qy0]);
+      tile.max_m = g.CenterOf(lx[qx1], ly[qy1]);
+      // two counter-clockwise triangles per quad (normals up)
+      tile.indices.reserve(6 * (nvx - 1) * (nvy - 1));
+      for (int j = 0; j + 1 < nvy; ++j) {
+        for (int i = 0; i + 1 < nvx; ++i) {
+          const int a = j * nvx + i, b = a + 1, c = a + nvx, d = c + 1;
+          tile.indices.insert(tile.indices.end(), {a, b, d, a, d, c});
+        }
+      }
+      tile.mesh = std::make_unique<btTriangleIndexVertexArray>(
+          static_cast<int>(tile.indices.size() / 3), tile.indices.data(), 3 * sizeof(int),
+          nvx * nvy, tile.vertices.data(), 3 * sizeof(btScalar));
+      tile.shape = std::make_unique<btBvhTriangleMeshShape>(tile.mesh.get(), true, true);
+      tile.object = std::make_unique<btCollisionObject>();
+      tile.object->setCollisionShape(tile.shape.get());
+      tile.object->setUserIndex(kTerrainIndex);
+      tile.object->setFriction(static_cast<btScalar>(model.soil.friction_coefficient));
+      tile.object->setCollisionFlags(tile.object->getCollisionFlags() |
+                                     btCollisionObject::CF_STATIC_OBJECT |
+                                     btCollisionObject::CF_CUSTOM_MATERIAL_CALLBACK);
+      world->addCollisionObject(tile.object.get(), btBroadphaseProxy::StaticFilter,
+                                btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter);
+    }
+  }
+}
+
+void World::Impl::BuildRocks() {
+  constexpr double kMargin = 0.02;  // Bullet's contact margin, compensated by shrinking the faces
+  int max_id = -1;
+  for (const Rock& r : terrain.rocks) max_id = std::max(max_id, r.id);
+  rock_index_of_id.assign(max_id + 1, -1);
+  rocks.reserve(terrain.rocks.size());
+  for (const Rock& r : terrain.rocks) {
+    if (r.hull_R.size() < 4) continue;
+    RockBody body;
+    body.id = r.id;
+    const Eigen::Isometry3d X_WRk =
+        Eigen::Translation3d(r.center_W) * Eigen::AngleAxisd(r.yaw_rad, Eigen::Vector3d::UnitZ());
+    // exact face planes in the world frame (for the ray caster) and the bounding sphere
+    btAlignedObjectArray<btVector3> verts, planes, shrunk;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto& v : r.hull_R) mean += X_WRk * v;
+    mean /= static_cast<double>(r.hull_R.size());
+    for (const auto& v : r.hull_R) {
+      const Eigen::Vector3d p_W = X_WRk * v;
+      verts.push_back(bt::ToBt(Eigen::Vector3d(p_W - mean)));
+      body.radius_m = std::max(body.radius_m, (p_W - mean).norm());
+    }
+    body.center_W = mean;
+    btGeometryUtil::getPlaneEquationsFromVertices(verts, planes);
+    for (int i = 0; i < planes.size(); ++i) {
+      const Eigen::Vector3d n = bt::ToEigen(planes[i]);
+      // plane in the local frame: n·q + d = 0 with q = p − mean
+      body.planes_W.emplace_back(n.x(), n.y(), n.z(), planes[i][3] - n.dot(mean));
+    }
+    for (int i = 0; i < planes.size(); ++i) planes[i][3] += static_cast<btScalar>(kMargin);
+    btGeometryUtil::getVerticesFromPlaneEquations(planes, shrunk);
+    body.shape = std::make_unique<btConvexHullShape>();
+    const auto& use = shrunk.size() >= 4 ? shrunk : verts;
+    for (int i = 0; i < use.size(); ++i) body.shape->addPoint(use[i], false);
+    body.shape->recalcLocalAabb();
+    body.shape->setMargin(static_cast<btScalar>(shrunk.size() >= 4 ? kMargin : 0.0));
+    body.object = std::make_unique<btCollisionObject>();
+    body.object->setCollisionShape(body.shape.get());
+    body.object->setWorldTransform(btTransform(btQuaternion::getIdentity(), bt::ToBt(mean)));
+    body.object->setUserIndex(r.id);
+    body.object->setFriction(static_cast<btScalar>(model.soil.friction_coefficient));
+    body.object->setCollisionFlags(body.object->getCollisionFlags() |
+                                   btCollisionObject::CF_STATIC_OBJECT);
+    world->addCollisionObject(body.object.get(), btBroadphaseProxy::StaticFilter,
+                              btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter);
+    rock_index_of_id[r.id] = static_cast<int>(rocks.size());
+    rocks.push_back(std::move(body));
+  }
+  // bins for the ray caster
+  const double sx = terrain.grid.size_x * terrain.grid.resolution_m;
+  const double sy = terrain.grid.size_y * terrain.grid.resolution_m;
+  rock_bins_x = std::max(1, static_cast<int>(std::ceil(sx / rock_bin_m)));
+  rock_bins_y = std::max(1, static_cast<int>(std::ceil(sy / rock_bin_m)));
+  rock_bins.assign(static_cast<std::size_t>(rock_bins_x) * rock_bins_y, {});
+  for (int k = 0; k < static_cast<int>(rocks.size()); ++k) {
+    const auto& rb = rocks[k];
+    const int x0 = std::clamp(static_cast<int>((rb.center_W.x() - rb.radius_m) / rock_bin_m), 0,
+                              rock_bins_x - 1);
+    const int x1 = std::clamp(static_cast<int>((rb.center_W.x() + rb.radius_m) / rock_bin_m), 0,
+                              rock_bins_x - 1);
+    const int y0 = std::clamp(static_cast<int>((rb.center_W.y() - rb.radius_m) / rock_bin_m), 0,
+                              rock_bins_y - 1);
+    const int y1 = std::clamp(static_cast<int>((rb.center_W.y() + rb.radius_m) / rock_bin_m), 0,
+                              rock_bins_y - 1);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) rock_bins[y * rock_bins_x + x].push_back(k);
+  }
+}
+
+void World::Impl::BuildRover(const Pose2Spec& start) {
+  const ChassisParams& c = model.chassis;
+  const WheelParams& w = model.wheels;
+  const SuspensionParams& s = model.suspension;
+  // chassis compound: body box and the six wheels at the top of their travel, around the COM
+  X_BR = Eigen::Translation3d(0, 0, -c.com_height_m) * Eigen::Isometry3d::Identity();
+  chassis_shape = std::make_unique<btCompoundShape>();
+  body_shape = std::make_unique<btBoxShape>(btVector3(static_cast<btScalar>(c.body_length_m / 2),
+                                                      static_cast<btScalar>(c.body_width_m / 2),
+                                                      static_cast<btScalar>(c.body_height_m / 2)));
+  const Eigen::Vector3d body_center_R(0, 0, c.ground_clearance_m + c.body_height_m / 2);
+  chassis_shape->addChildShape(
+      btTransform(btQuaternion::getIdentity(), bt::ToBt(Eigen::Vector3d(X_BR * body_center_R))),
+      body_shape.get());
+  for (int i = 0; i < RoverModel::kNumWheels; ++i) {
+    // btCylinderShape's axis is y: the wheel axle
+    wheel_shapes.push_back(std::make_unique<btCylinderShape>(
+        btVector3(static_cast<btScalar>(w.radius_m), static_cast<btScalar>(w.width_m / 2),
+                  static_cast<btScalar>(w.radius_m))));
+    const Eigen::Vector3d top_R = model.WheelHub_R(i) + Eigen::Vector3d(0, 0, s.max_step_m);
+    chassis_shape->addChildShape(
+        btTransform(btQuaternion::getIdentity(), bt::ToBt(Eigen::Vector3d(X_BR * top_R))),
+        wheel_shapes.back().get());
+  }
+  // inertia of a solid box spanning the wheels (mass is spread over the whole envelope)
+  btVector3 inertia(0, 0, 0);
+  btBoxShape envelope(btVector3(static_cast<btScalar>(w.wheelbase_m / 2 + w.radius_m),
+                                static_cast<btScalar>(w.track_m / 2), static_cast<btScalar>(0.5)));
+  envelope.calculateLocalInertia(static_cast<btScalar>(c.mass_kg), inertia);
+
+  // stand on the plane fitted to the terrain under the six wheels
+  const Eigen::Isometry3d X_W_yaw = Eigen::Translation3d(start.x_m, start.y_m, 0.0) *
+                                    Eigen::AngleAxisd(start.yaw_rad, Eigen::Vector3d::UnitZ());
+  Eigen::Matrix<double, RoverModel::kNumWheels, 3> A;
+  Eigen::Matrix<double, RoverModel::kNumWheels, 1> b;
+  for (int i = 0; i < RoverModel::kNumWheels; ++i) {
+    const Eigen::Vector3d hub = model.WheelHub_R(i);
+    const Eigen::Vector3d p_W = X_W_yaw * Eigen::Vector3d(hub.x(), hub.y(), 0.0);
+    A.row(i) << hub.x(), hub.y(), 1.0;
+    b(i) = terrain.HeightAt(p_W.head<2>());
+  }
+  const Eigen::Vector3d plane = A.colPivHouseholderQr().solve(b);  // z = a x + b y + c in R
+  const Eigen::Vector3d n_R = Eigen::Vector3d(-plane.x(), -plane.y(), 1.0).normalized();
+  const Eigen::Quaterniond tilt = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), n_R);
+  Eigen::Isometry3d X_WR = X_W_yaw;
+  X_WR.linear() = X_W_yaw.linear() * tilt.toRotationMatrix();
+  // the static sag of the springs is already at the rest position: start 2 cm above it
+  X_WR.translation().z() = plane.z() + 0.02;
+  const Eigen::Isometry3d X_WB = X_WR * X_BR.inverse();
+
+  btRigidBody::btRigidBodyConstructionInfo info(static_cast<btScalar>(c.mass_kg), nullptr,
+                                                chassis_shape.get(), inertia);
+  info.m_startWorldTransform = bt::ToBt(X_WB);
+  info.m_friction = static_cast<btScalar>(model.soil.friction_coefficient);
+  info.m_restitution = 0;
+  chassis = std::make_unique<btRigidBody>(info);
+  chassis->setActivationState(DISABLE_DEACTIVATION);
+  chassis->setUserIndex(kChassisIndex);
+  world->addRigidBody(chassis.get(), btBroadphaseProxy::DefaultFilter,
+                      btBroadphaseProxy::StaticFilter);
+  sweep_shape = std::make_unique<btSphereShape>(static_cast<btScalar>(w.radius_m));
+  for (auto& p : prev_suspension) p = 0.0;
+  state.X_WR = X_WR;
+}
+
+void World::Impl::BuildQueryWorlds() {
+  query_worlds.resize(params.ray_threads);
+  for (auto& q : query_worlds) {
+    q.config = std::make_unique<btDefaultCollisionConfiguration>();
+    q.dispatcher = std::make_unique<btCollisionDispatcher>(q.config.get());
+    q.broadphase = std::make_unique<btDbvtBroadphase>();
+    q.world =
+        std::make_unique<btCollisionWorld>(q.dispatcher.get(), q.broadphase.get(), q.config.get());
+    auto add = [&q](btCollisionShape* shape, const btTransform& X, int user) {
+      auto o = std::make_unique<btCollisionObject>();
+      o->setCollisionShape(shape);
+      o->setWorldTransform(X);
+      o->setUserIndex(user);
+      q.world->addCollisionObject(o.get());
+      q.objects.push_back(std::move(o));
+    };
+    for (auto& tile : tiles) add(tile.shape.get(), btTransform::getIdentity(), kTerrainIndex);
+    for (auto& rock : rocks) add(rock.shape.get(), rock.object->getWorldTransform(), rock.id);
+    q.world->updateAabbs();
+  }
+}
+
+void World::Impl::EnsureEdgeInfoNear(const Eigen::Vector3d& p_W) {
+  // internal-edge info for the tiles within reach of the rover (built once per tile: it costs
+  // ~1 µs per triangle and as much memory as the BVH, so a 400 m scene builds only what it drives)
+  const double reach = 0.5 * tile_size_m + model.chassis.overall_length_m;
+  for (auto& tile : tiles) {
+    if (tile.edge_info) continue;
+    if (p_W.x() < tile.min_m.x() - reach || p_W.x() > tile.max_m.x() + reach ||
+        p_W.y() < tile.min_m.y() - reach || p_W.y() > tile.max_m.y() + reach)
+      continue;
+    tile.edge_info = std::make_unique<btTriangleInfoMap>();
+    btGenerateInternalEdgeInfo(tile.shape.get(), tile.edge_info.get());
+  }
+}
+
+void World::Impl::UpdateWheels() {
+  const WheelParams& wp = model.wheels;
+  const SuspensionParams& sp = model.suspension;
+  const DriveParams& dp = model.drive;
+  const SoilParams& soil = model.soil;
+  const btTransform& T_WB = chassis->getWorldTransform();
+  const btMatrix3x3& R_WB = T_WB.getBasis();
+  const btVector3 up_W = R_WB.getColumn(2);
+  const btVector3 com_W = T_WB.getOrigin();
+  const btVector3 v_com = chassis->getLinearVelocity();
+  const btVector3 w_W = chassis->getAngularVelocity();
+  const double r = wp.radius_m;
+  const double travel = sp.max_step_m + sp.droop_m;
+  const double static_load = model.chassis.mass_kg * gravity / RoverModel::kNumWheels;
+  const double max_steer = wp.max_steer_deg * M_PI / 180.0;
+  const double steer_step = wp.steer_rate_degps * M_PI / 180.0 * dt;
+  const double v = state.applied.v_mps, omega = state.applied.yaw_rate_radps;
+
+  for (int i = 0; i < RoverModel::kNumWheels; ++i) {
+    WheelState& ws = state.wheels[i];
+    const Eigen::Vector3d hub_R = model.WheelHub_R(i);
+    // steering about the centre of rotation (0, v/ω) in R: wheel velocity v + ω × p
+    double wheel_v_x = v - omega * hub_R.y(), wheel_v_y = omega * hub_R.x();
+    double steer_target = 0.0, speed_sign = 1.0;
+    const bool corner = (i / 2) != 1;
+    if (corner && std::hypot(wheel_v_x, wheel_v_y) > 1e-9) {
+      steer_target = std::atan2(wheel_v_y, wheel_v_x);
+      // fold into ±90° and roll backwards instead
+      if (steer_target > M_PI / 2) steer_target -= M_PI, speed_sign = -1.0;
+      if (steer_target < -M_PI / 2) steer_target += M_PI, speed_sign = -1.0;
+      steer_target = std::clamp(steer_target, -max_steer, max_steer);
+    } else if (corner) {
+      steer_target = ws.steer_rad;  // standing still: keep the wheel where it is
+    }
+    if (!corner) speed_sign = wheel_v_x < 0 ? -1.0 : 1.0;
+    ws.steer_rad = MoveToward(ws.steer_rad, steer_target, steer_step);
+    ws.target_spin_radps = std::clamp(speed_sign * std::hypot(wheel_v_x, wheel_v_y) / r,
+                                      -dp.max_wheel_speed_radps, dp.max_wheel_speed_radps);
+
+    // ground: sweep the wheel sphere from the top to the bottom of its travel
+    const Eigen::Vector3d hub_B = X_BR * hub_R;
+    const btVector3 top_W =
+        T_WB * bt::ToBt(Eigen::Vector3d(hub_B + Eigen::Vector3d(0, 0, sp.max_step_m)));
+    const btVector3 bottom_W =
+        T_WB * bt::ToBt(Eigen::Vector3d(hub_B - Eigen::Vector3d(0, 0, sp.droop_m)));
+    const btTransform from(btQuaternion::getIdentity(), top_W),
+        to(btQuaternion::getIdentity(), bottom_W);
+    StaticSweep sweep(top_W, bottom_W);
+    world->convexSweepTest(sweep_shape.get(), from, to, sweep, 0);
+
+    double load = 0.0, k_long = 0.0, k_lat = 0.0, v_x = 0.0, v_y = 0.0, mu_n = 0.0, c_rr = 0.0;
+    btVector3 f_t(0, 0, 0), l_t(0, 0, 0), p_c(0, 0, 0);
+    ws.in_contact = false;
+    ws.rock_id = -1;
+    if (sweep.hasHit()) {
+      const double x = (1.0 - sweep.m_closestHitFraction) * travel - sp.droop_m;
+      const double x_rate = (x - prev_suspension[i]) / dt;
+      prev_suspension[i] = x;
+      ws.suspension_m = x;
+      load = std::clamp(static_load + sp.stiffness_npm * x + sp.damping_nspm * x_rate, 0.0,
+                        sp.max_force_n);
+      p_c = sweep.m_hitPointWorld;
+      btVector3 n = sweep.m_hitNormalWorld;
+      if (n.length2() < 1e-12f) n = up_W;
+      n.normalize();
+      // wheel heading projected on the contact plane
+      const btVector3 f_W = R_WB * btVector3(static_cast<btScalar>(std::cos(ws.steer_rad)),
+                                             static_cast<btScalar>(std::sin(ws.steer_rad)), 0);
+      f_t = f_W - n * f_W.dot(n);
+      if (f_t.length2() < 1e-8f) f_t = f_W;
+      f_t.normalize();
+      l_t = n.cross(f_t);
+      const btVector3 v_c = v_com + w_W.cross(p_c - com_W);
+      v_x = v_c.dot(f_t);
+      v_y = v_c.dot(l_t);
+      mu_n = soil.friction_coefficient * load;
+      const double v_ref = std::max(std::abs(v_x), soil.slip_reference_speed_mps);
+      k_long = mu_n / (soil.slip_at_peak * v_ref);
+      k_lat = mu_n / (soil.slip_angle_at_peak_rad * v_ref);
+      const auto ground = terrain.ClassAt(bt::ToEigen(p_c).head<2>());
+      c_rr = soil.rolling_resistance[ground ? static_cast<int>(*ground) : 0];
+      const int user = sweep.m_hitCollisionObject->getUserIndex();
+      ws.in_contact = load > 0.0;
+      ws.rock_id = user >= 0 ? user : -1;
+      ws.contact_W = bt::ToEigen(p_c);
+      if (user >= 0 && load > 0.0) {
+        contacts.push_back({Contact::Part::kWheelRolling, i, user, load * dt, ws.contact_W});
+      }
+    } else {
+      prev_suspension[i] = -sp.droop_m;
+      ws.suspension_m = -sp.droop_m;
+    }
+    ws.normal_force_n = load;
+
+    // wheel spin, implicit in the servo and the (linear part of the) traction law:
+    // J ω' = J ω + dt (τ − r F − τ_rr), τ = K (ω* − ω'), F = k (ω' r − v)
+    const double J = wp.inertia_kgm2, K = dp.speed_gain_nm_per_radps;
+    const double tau_rr = c_rr * load * r * Clamp1(ws.spin_radps / 0.05);
+    const double w0 = ws.spin_radps, wt = ws.target_spin_radps;
+    double w1 =
+        (J * w0 + dt * (K * wt + r * k_long * v_x - tau_rr)) / (J + dt * K + dt * r * r * k_long);
+    double tau = K * (wt - w1);
+    double force = k_long * (w1 * r - v_x);
+    if (std::abs(tau) > dp.max_torque_nm) {
+      tau = std::copysign(dp.max_torque_nm, tau);
+      w1 = (J * w0 + dt * (tau + r * k_long * v_x - tau_rr)) / (J + dt * r * r * k_long);
+      force = k_long * (w1 * r - v_x);
+    }
+    if (std::abs(force) > mu_n) {
+      force = std::copysign(mu_n, force);
+      w1 = (J * w0 + dt * (K * wt - r * force - tau_rr)) / (J + dt * K);
+      tau = K * (wt - w1);
+      if (std::abs(tau) > dp.max_torque_nm) {
+        tau = std::copysign(dp.max_torque_nm, tau);
+        w1 = w0 + dt * (tau - r * force - tau_rr) / J;
+      }
+    }
+    ws.spin_radps = w1;
+    ws.torque_nm = tau;
+    ws.ground_speed_mps = v_x;
+    const double roll_speed = w1 * r;
+    const double ref = std::max(std::abs(roll_speed), std::abs(v_x));
+    ws.slip = (ws.in_contact && ref > 0.01) ? Clamp1((roll_speed - v_x) / ref) : 0.0;
+
+    if (load <= 0.0) continue;
+    // lateral force, clipped to what the friction circle leaves
+    const double lat_max = std::sqrt(std::max(0.0, mu_n * mu_n - force * force));
+    const double lateral = std::clamp(-k_lat * v_y, -lat_max, lat_max);
+    const btVector3 f_total = up_W * static_cast<btScalar>(load) +
+                              f_t * static_cast<btScalar>(force) +
+                              l_t * static_cast<btScalar>(lateral);
+    chassis->applyForce(f_total, p_c - com_W);
+  }
+}
+
+void World::Impl::CollectContacts() {
+  const int n = dispatcher->getNumManifolds();
+  for (int m = 0; m < n; ++m) {
+    const btPersistentManifold* pm = dispatcher->getManifoldByIndexInternal(m);
+    const bool chassis_is_0 = pm->getBody0() == chassis.get();
+    const bool chassis_is_1 = pm->getBody1() == chassis.get();
+    if (!chassis_is_0 && !chassis_is_1) continue;
+    const btCollisionObject* other = chassis_is_0 ? pm->getBody1() : pm->getBody0();
+    const int user = other->getUserIndex();
+    for (int j = 0; j < pm->getNumContacts(); ++j) {
+      const btManifoldPoint& pt = pm->getContactPoint(j);
+      if (pt.getDistance() > 0.005f && pt.getAppliedImpulse() <= 0.0f) continue;
+      const int child = chassis_is_0 ? pt.m_index0 : pt.m_index1;
+      Contact c;
+      c.part = child == kBodyChild ? Contact::Part::kBody : Contact::Part::kWheelBlocked;
+      c.wheel = child == kBodyChild ? -1 : child - 1;
+      c.rock_id = user >= 0 ? user : -1;
+      c.impulse_ns = pt.getAppliedImpulse();
+      c.p_W = bt::ToEigen(chassis_is_0 ? pt.getPositionWorldOnA() : pt.getPositionWorldOnB());
+      contacts.push_back(c);
+    }
+  }
+}
+
+bool World::Impl::CheckBlowUp() {
+  const btTransform& T = chassis->getWorldTransform();
+  const btVector3 v = chassis->getLinearVelocity(), w = chassis->getAngularVelocity();
+  std::ostringstream why;
+  bool finite = true;
+  for (int i = 0; i < 3; ++i)
+    finite =
+        finite && std::isfinite(T.getOrigin()[i]) && std::isfinite(v[i]) && std::isfinite(w[i]);
+  for (const auto& ws : state.wheels) finite = finite && std::isfinite(ws.spin_radps);
+  if (!finite) {
+    why << "non-finite rover state at t = " << t << " s (step " << steps << ")";
+  } else if (v.length() > params.blowup_speed_mps || w.length() > params.blowup_speed_mps) {
+    why << "exploding velocity at t = " << t << " s (step " << steps << "): |v| = " << v.length()
+        << " m/s, |w| = " << w.length() << " rad/s, limit " << params.blowup_speed_mps;
+  } else {
+    return false;
+  }
+  blowup = why.str();
+  return true;
+}
+
+void World::Impl::UpdateState() {
+  const btTransform& T = chassis->getWorldTransform();
+  const Eigen::Isometry3d X_WB = bt::ToEigen(T);
+  const btVector3 v = chassis->getLinearVelocity();
+  state.t_s = t;
+  state.X_WR = X_WB * X_BR;
+  const Eigen::Vector3d w = bt::ToEigen(chassis->getAngularVelocity());
+  const Eigen::Vector3d r_BR_W = X_WB.linear() * X_BR.translation();
+  state.w_W = w;
+  state.v_W = bt::ToEigen(v) + w.cross(r_BR_W);
+  state.a_W = bt::ToEigen((v - prev_velocity) / static_cast<btScalar>(dt));
+  prev_velocity = v;
+}
+
+double World::Impl::RayCast(const btVector3& o, const btVector3& d, double max_range) const {
+  // rocks first: walk the rock bins along the ray (2D DDA), stop once a hit is nearer than the
+  // next bin
+  double best = max_range;
+  const double ox = o.x(), oy = o.y(), dx = d.x(), dy = d.y();
+  {
+    int bx = static_cast<int>(std::floor(ox / rock_bin_m));
+    int by = static_cast<int>(std::floor(oy / rock_bin_m));
+    const int step_x = dx > 0 ? 1 : -1, step_y = dy > 0 ? 1 : -1;
+    const double inf = std::numeric_limits<double>::infinity();
+    const double t_dx = std::abs(dx) > 1e-12 ? rock_bin_m / std::abs(dx) : inf;
+    const double t_dy = std::abs(dy) > 1e-12 ? rock_bin_m / std::abs(dy) : inf;
+    double t_nx =
+        std::abs(dx) > 1e-12
+            ? ((dx > 0 ? (bx + 1) * rock_bin_m - ox : ox - bx * rock_bin_m) / std::abs(dx))
+            : inf;
+    double t_ny =
+        std::abs(dy) > 1e-12
+            ? ((dy > 0 ? (by + 1) * rock_bin_m - oy : oy - by * rock_bin_m) / std::abs(dy))
+            : inf;
+    double t_enter = 0.0;
+    const Eigen::Vector3d oe(o.x(), o.y(), o.z()), de(d.x(), d.y(), d.z());
+    while (t_enter < best) {
+      if (bx >= 0 && by >= 0 && bx < rock_bins_x && by < rock_bins_y) {
+        for (int k : rock_bins[by * rock_bins_x + bx]) {
+          const RockBody& rb = rocks[k];
+          // bounding sphere
+          const Eigen::Vector3d oc = oe - rb.center_W;
+          const double b = oc.dot(de), c = oc.squaredNorm() - rb.radius_m * rb.radius_m;
+          if (c > 0 && (b > 0 || b * b - c < 0)) continue;
+          // exact convex polytope: clip the ray by every face plane
+          double t0 = 0.0, t1 = best;
+          for (const auto& pl : rb.planes_W) {
+            const double denom = pl.x() * de.x() + pl.y() * de.y() + pl.z() * de.z();
+            const double dist = pl.x() * oe.x() + pl.y() * oe.y() + pl.z() * oe.z() + pl.w();
+            if (std::abs(denom) < 1e-15) {
+              if (dist > 0) {
+                t0 = inf;
+                break;
+              }
+              continue;
+            }
+            const double tp = -dist / denom;
+            if (denom < 0)
+              t0 = std::max(t0, tp);
+            else
+              t1 = std::min(t1, tp);
+            if (t0 > t1) break;
+          }
+          if (t0 <= t1 && t0 < best) best = t0;
+        }
+      }
+      // next bin; outside the bin grid on a ray moving away, stop
+      if (t_nx < t_ny) {
+        t_enter = t_nx;
+        t_nx += t_dx;
+        bx += step_x;
+      } else {
+        t_enter = t_ny;
+        t_ny += t_dy;
+        by += step_y;
+      }
+      if (t_enter == inf) break;
+      if ((bx < 0 && step_x < 0) || (by < 0 && step_y < 0) || (bx >= rock_bins_x && step_x > 0) ||
+          (by >= rock_bins_y && step_y > 0))
+        break;
+    }
+  }
+  // terrain: tiles in order along the ray, each clipped to its xy box; the first hit ends it
+  {
+    const double inf = std::numeric_limits<double>::infinity();
+    const double tile_x0 = mesh_min.x(), tile_y0 = mesh_min.y();
+    // clip the ray to the mesh box
+    double t_lo = 0.0, t_hi = best;
+    for (int a = 0; a < 2; ++a) {
+      const double oa = a == 0 ? ox : oy, da = a == 0 ? dx : dy;
+      const double lo = a == 0 ? mesh_min.x() : mesh_min.y(),
+                   hi = a == 0 ? mesh_max.x() : mesh_max.y();
+      if (std::abs(da) < 1e-12) {
+        if (oa < lo || oa > hi) return best < max_range ? best : -1.0;
+        continue;
+      }
+      double ta = (lo - oa) / da, tb = (hi - oa) / da;
+      if (ta > tb) std::swap(ta, tb);
+      t_lo = std::max(t_lo, ta);
+      t_hi = std::min(t_hi, tb);
+    }
+    if (t_lo <= t_hi) {
+      const double px = ox + t_lo * dx, py = oy + t_lo * dy;
+      int tx = std::clamp(static_cast<int>((px - tile_x0) / tile_size_m), 0, tiles_x - 1);
+      int ty = std::clamp(static_cast<int>((py - tile_y0) / tile_size_m), 0, tiles_y - 1);
+      const int step_x = dx > 0 ? 1 : -1, step_y = dy > 0 ? 1 : -1;
+      double t_cur = t_lo;
+      while (t_cur <= t_hi && tx >= 0 && ty >= 0 && tx < tiles_x && ty < tiles_y) {
+        // exit of this tile
+        const double ex = std::abs(dx) > 1e-12
+                              ? ((tile_x0 + (tx + (dx > 0 ? 1 : 0)) * tile_size_m) - ox) / dx
+                              : inf;
+        const double ey = std::abs(dy) > 1e-12
+                              ? ((tile_y0 + (ty + (dy > 0 ? 1 : 0)) * tile_size_m) - oy) / dy
+                              : inf;
+        const double t_exit = std::min({ex, ey, t_hi});
+        const Tile& tile = tiles[ty * tiles_x + tx];
+        // skip the tile when the ray segment passes wholly above or below it
+        const double z_a = o.z() + t_cur * d.z(), z_b = o.z() + t_exit * d.z();
+        if (std::min(z_a, z_b) <= tile.max_z + 1e-3 && std::max(z_a, z_b) >= tile.min_z - 1e-3) {
+          const double pad = 1e-3;
+          const double ta = std::max(0.0, t_cur - pad), tb = t_exit + pad;
+          const btVector3 from = o + d * static_cast<btScalar>(ta);
+          const btVector3 to = o + d * static_cast<btScalar>(tb);
+          ClosestTriangleHit cb(from, to);
+          const_cast<btBvhTriangleMeshShape*>(tile.shape.get())->performRaycast(&cb, from, to);
+          if (cb.hit) {
+            const double th = ta + cb.m_hitFraction * (tb - ta);
+            if (th < best) best = th;
+            break;
+          }
+        }
+        if (t_exit >= t_hi) break;
+        if (ex < ey)
+          tx += step_x;
+        else
+          ty += step_y;
+        t_cur = t_exit;
+      }
+    }
+  }
+  return best < max_range ? best : -1.0;
+}
+
+double World::Impl::RayCastBullet(const btCollisionWorld& w, const btVector3& o, const btVector3& d,
+                                  double max_range) const {
+  const btVector3 to = o + d * static_cast<btScalar>(max_range);
+  btCollisionWorld::ClosestRayResultCallback cb(o, to);
+  cb.m_flags = btTriangleRaycastCallback::kF_FilterBackfaces;
+  w.rayTest(o, to, cb);
+  return cb.hasHit() ? cb.m_closestHitFraction * max_range : -1.0;
+}
+
+World::World(const TerrainModel& terrain, const RoverModel& model, const WorldParams& params,
+             const Pose2Spec& start) {
+  params.Validate();
+  model.Validate();
+  impl_ = std::make_unique<Impl>(terrain, model, params);
+  Impl& m = *impl_;
+  m.dt = 1.0 / params.physics_rate_hz;
+  m.gravity = terrain.spec.gravity_mps2;
+  gContactAddedCallback = AdjustInternalEdges;
+  m.config = std::make_unique<btDefaultCollisionConfiguration>();
+  m.dispatcher = std::make_unique<btCollisionDispatcher>(m.config.get());
+  m.broadphase = std::make_unique<btDbvtBroadphase>();
+  m.solver = std::make_unique<btSequentialImpulseConstraintSolver>();
+  m.world = std::make_unique<btDiscreteDynamicsWorld>(m.dispatcher.get(), m.broadphase.get(),
+                                                      m.solver.get(), m.config.get());
+  m.world->setGravity(btVector3(0, 0, static_cast<btScalar>(-m.gravity)));
+  m.world->getSolverInfo().m_numIterations = 10;
+  m.BuildTerrain();
+  m.BuildRocks();
+  m.BuildRover(start);
+  m.world->updateAabbs();
+  m.BuildQueryWorlds();
+  m.EnsureEdgeInfoNear(m.state.X_WR.translation());
+  m.UpdateState();
+  m.prev_velocity = btVector3(0, 0, 0);
+}
+
+World::~World() = default;
+
+void World::SetCommand(const DriveCommand& command) {
+  const DriveParams& d = impl_->model.drive;
+  impl_->state.command.v_mps = std::clamp(command.v_mps, -d.max_speed_mps, d.max_speed_mps);
+  impl_->state.command.yaw_rate_radps =
+      std::clamp(command.yaw_rate_radps, -d.max_yaw_rate_radps, d.max_yaw_rate_radps);
+}
+
+StepStatus World::Step() {
+  Impl& m = *impl_;
+  ROVER_DEMAND(m.blowup.empty());
+  const DriveParams& d = m.model.drive;
+  m.contacts.clear();
+  // the acceleration limits act on the command
+  m.state.applied.v_mps =
+      MoveToward(m.state.applied.v_mps, m.state.command.v_mps, d.max_accel_mps2 * m.dt);
+  m.state.applied.yaw_rate_radps =
+      MoveToward(m.state.applied.yaw_rate_radps, m.state.command.yaw_rate_radps,
+                 d.max_yaw_accel_radps2 * m.dt);
+  if (m.steps % 48 == 0) m.EnsureEdgeInfoNear(m.state.X_WR.translation());
+  m.UpdateWheels();
+  m.world->stepSimulation(static_cast<btScalar>(m.dt), 0, static_cast<btScalar>(m.dt));
+  m.t = (m.steps + 1) / m.params.physics_rate_hz;
+  ++m.steps;
+  if (m.CheckBlowUp()) return StepStatus::kBlowUp;
+  m.CollectContacts();
+  m.UpdateState();
+  return StepStatus::kOk;
+}
+
+StepStatus World::StepTo(double t_s) {
+  while (impl_->t < t_s - 1e-9) {
+    if (Step() == StepStatus::kBlowUp) return StepStatus::kBlowUp;
+  }
+  return StepStatus::kOk;
+}
+
+double World::time_s() const { return impl_->t; }
+double World::dt_s() const { return impl_->dt; }
+long World::step_count() const { return impl_->steps; }
+const RoverState& World::state() const { return impl_->state; }
+const std::vector<Contact>& World::contacts() const { return impl_->contacts; }
+const std::string& World::blowup_reason() const { return impl_->blowup; }
+const TerrainModel& World::terrain() const { return impl_->terrain; }
+const RoverModel& World::model() const { return impl_->model; }
+const WorldParams& World::params() const { return impl_->params; }
+double World::gravity_mps2() const { return impl_->gravity; }
+int World::num_tiles() const { return static_cast<int>(impl_->tiles.size()); }
+int World::num_triangles() const {
+  long n = 0;
+  for (const auto& t : impl_->tiles) n += static_cast<long>(t.indices.size() / 3);
+  return static_cast<int>(n);
+}
+
+namespace {
+
+template <class Fn>
+void ParallelFor(int n, int threads, const Fn& fn) {
+  threads = std::clamp(threads, 1, std::max(1, n));
+  if (threads == 1) {
+    fn(0, 0, n);
+    return;
+  }
+  std::vector<std::thread> pool;
+  const int chunk = (n + threads - 1) / threads;
+  for (int k = 1; k < threads; ++k) {
+    const int b = std::min(n, k * chunk), e = std::min(n, (k + 1) * chunk);
+    pool.emplace_back([&fn, k, b, e] { fn(k, b, e); });
+  }
+  fn(0, 0, std::min(n, chunk));
+  for (auto& th : pool) th.join();
+}
+
+}  // namespace
+
+void World::CastRays(const Eigen::Vector3d& origin_W, const std::vector<Eigen::Vector3f>& dirs_W,
+                     double max_range_m, int threads, std::vector<float>* ranges_m) const {
+  ROVER_DEMAND(ranges_m != nullptr);
+  ranges_m->resize(dirs_W.size());
+  const btVector3 o = bt::ToBt(origin_W);
+  const Impl& m = *impl_;
+  ParallelFor(static_cast<int>(dirs_W.size()), std::min(threads, m.params.ray_threads),
+              [&](int, int b, int e) {
+                for (int i = b; i < e; ++i)
+                  (*ranges_m)[i] =
+                      static_cast<float>(m.RayCast(o, bt::ToBt(dirs_W[i]), max_range_m));
+              });
+}
+
+void World::CastRaysBullet(const Eigen::Vector3d& origin_W,
+                           const std::vector<Eigen::Vector3f>& dirs_W, double max_range_m,
+                           int threads, std::vector<float>* ranges_m) const {
+  ROVER_DEMAND(ranges_m != nullptr);
+  ranges_m->resize(dirs_W.size());
+  const btVector3 o = bt::ToBt(origin_W);
+  const Impl& m = *impl_;
+  ParallelFor(static_cast<int>(dirs_W.size()), std::min(threads, m.params.ray_threads),
+              [&](int k, int b, int e) {
+                const btCollisionWorld& w = *m.query_worlds[k].world;
+                for (int i = b; i < e; ++i)
+                  (*ranges_m)[i] =
+                      static_cast<float>(m.RayCastBullet(w, o, bt::ToBt(dirs_W[i]), max_range_m));
+              });
+}
+
+}  // namespace rover::sim
