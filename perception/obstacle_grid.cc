@@ -82,12 +82,13 @@ nav::GridMap MakeObstacleGrid(const Eigen::Vector2d& p_WR, const ObstacleMapPara
   return nav::GridMap(origin, res, n, n);
 }
 
-void ExtractObstacles(const std::vector<float>& surface_m, int fine,
-                      const ObstacleMapParams& params, nav::GridMap* grid) {
+void ExtractObstacles(const std::vector<float>& surface_m, const std::vector<float>& bottom_m,
+                      int fine, const ObstacleMapParams& params, nav::GridMap* grid) {
   ROVER_DEMAND(grid != nullptr && fine >= 1);
   const int nx = grid->size_x(), ny = grid->size_y();
   const int fx_size = nx * fine;
   ROVER_DEMAND(surface_m.size() == static_cast<std::size_t>(fx_size) * ny * fine);
+  ROVER_DEMAND(bottom_m.size() == surface_m.size());
   const double res = grid->resolution_m();
   grid->AddLayer("occupancy", nav::kUnknownCost);
   grid->AddLayer("ground_m", kNaN);
@@ -148,14 +149,17 @@ void ExtractObstacles(const std::vector<float>& surface_m, int fine,
       for (int fy = cy * fine; fy < (cy + 1) * fine; ++fy) {
         for (int fx = cx * fine; fx < (cx + 1) * fine; ++fx) {
           const float z = surface_m[fy * fx_size + fx];
+          const float z_bottom = bottom_m[fy * fx_size + fx];
           if (!std::isfinite(z)) continue;
           // offset of the fine column centre from the output cell centre, metres
           const double dx = ((fx - cx * fine) + 0.5) * res / fine - 0.5 * res;
           const double dy = ((fy - cy * fine) + 0.5) * res / fine - 0.5 * res;
-          const double r = z - (abc[0] + slope_x * dx + slope_y * dy);
+          const double plane = abc[0] + slope_x * dx + slope_y * dy;
+          const double r = z - plane;
+          const double d = std::isfinite(z_bottom) ? plane - z_bottom : -r;
           max_rise = std::max(max_rise, r);
-          max_sink = std::max(max_sink, -r);
-          if (r > params.hazard_height_m || -r > params.hazard_depth_m) ++hazard_columns;
+          max_sink = std::max(max_sink, d);
+          if (r > params.hazard_height_m || d > params.hazard_depth_m) ++hazard_columns;
         }
       }
       ground[index] = static_cast<float>(abc[0]);

@@ -3,16 +3,18 @@
 /// are found from height differences against the LOCAL ground, not against one global plane,
 /// so that a slope is not an obstacle.
 ///
-/// Input: the surface height of each fine column (the top of the occupied voxels; NaN = never
-/// observed) over the output window, `fine_per_cell`² fine columns per output cell. For each
-/// output cell
+/// Input: per fine column (one voxel column) of the output window, the top and the bottom of
+/// its occupied voxels (NaN = never observed), `fine_per_cell`² fine columns per output cell.
+/// The bottom matters for pits: a pit's floor is rarely seen, but the rays that enter it hit its
+/// far wall below the rim, in the same column as the rim's top. For each output cell
 ///  1. its representative ground height is the median of its fine columns;
 ///  2. the local ground is a plane fitted to those medians over a ground_window_m square
 ///     around the cell, robustly: least squares, then refitted (3 times) on the medians within
 ///     max(2.5·1.4826·MAD, ground_inlier_min_m) of the plane, so rocks and pits covering less
 ///     than half of the window do not bend it;
 ///  3. the cell is occupied (100) when at least min_hazard_columns of its fine columns rise
-///     more than hazard_height_m above that plane or sink more than hazard_depth_m below it;
+///     (top) more than hazard_height_m above that plane or sink (bottom) more than
+///     hazard_depth_m below it;
 ///     free (0) when observed otherwise; unknown (−1) when none of its columns was observed or
 ///     the window holds fewer than 3 observed cells.
 /// The OctoMap adapter (perception/octomap/obstacle_mapper.h) builds the surface raster.
@@ -66,10 +68,10 @@ nav::GridMap MakeObstacleGrid(const Eigen::Vector2d& p_WR, const ObstacleMapPara
 
 /// Fills the layers "occupancy" (0 / 100 / −1), "ground_m" (local ground plane height at the
 /// cell centre, NaN unknown), "rise_m" and "sink_m" (largest height above / depth below the
-/// ground plane of the cell's columns, NaN unknown) of `grid` from the surface raster.
-/// @pre surface_m.size() == (grid.size_x()·fine)·(grid.size_y()·fine), row-major, fine
-/// column (fx, fy) inside output cell (fx / fine, fy / fine) (demanded).
-void ExtractObstacles(const std::vector<float>& surface_m, int fine,
+/// ground plane of the cell's columns, NaN unknown) of `grid` from the column rasters.
+/// @pre top_m and bottom_m have (grid.size_x()·fine)·(grid.size_y()·fine) values, row-major,
+/// fine column (fx, fy) inside output cell (fx / fine, fy / fine) (demanded).
+void ExtractObstacles(const std::vector<float>& top_m, const std::vector<float>& bottom_m, int fine,
                       const ObstacleMapParams& params, nav::GridMap* grid);
 
 }  // namespace rover::perception

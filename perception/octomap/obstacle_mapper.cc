@@ -113,12 +113,14 @@ ObstacleInsertStats ObstacleMapper::InsertWithRayCasting(
   octomap::Pointcloud cloud;
   cloud.reserve(points_L.size());
   const double min_r2 = params_.min_range_m * params_.min_range_m;
+  const double max_r2 = params_.max_range_m * params_.max_range_m;
   for (const auto& p_L : points_L) {
     if (!p_L.allFinite()) {
       ++stats.points_invalid;
       continue;
     }
-    if (p_L.cast<double>().squaredNorm() < min_r2) {
+    const double r2 = p_L.cast<double>().squaredNorm();
+    if (r2 < min_r2 || r2 > max_r2) {
       ++stats.points_out_of_range;
       continue;
     }
@@ -138,10 +140,11 @@ nav::GridMap ObstacleMapper::Extract(const Eigen::Vector3d& p_WR) {
       MakeObstacleGrid(valid ? Eigen::Vector2d(p_WR.head<2>()) : Eigen::Vector2d::Zero(), params_);
   const int fine = params_.fine_per_cell();
   const int fx_size = grid.size_x() * fine, fy_size = grid.size_y() * fine;
-  std::vector<float> surface(static_cast<std::size_t>(fx_size) * fy_size,
-                             std::numeric_limits<float>::quiet_NaN());
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::vector<float> top(static_cast<std::size_t>(fx_size) * fy_size, nan);
+  std::vector<float> bottom(top.size(), nan);
   if (!valid) {
-    ExtractObstacles(surface, fine, params_, &grid);
+    ExtractObstacles(top, bottom, fine, params_, &grid);
     return grid;
   }
   auto& octree = tree_->octree;
@@ -154,11 +157,16 @@ nav::GridMap ObstacleMapper::Extract(const Eigen::Vector3d& p_WR) {
           params_.keep_radius_m)
         far.push_back(it.getKey());
     }
-    for (const auto& key : far) octree.deleteNode(key);
+    // deleting the last leaf one by one trips OctoMap's root bookkeeping: clear instead
+    if (far.size() == octree.getNumLeafNodes()) {
+      octree.clear();
+    } else {
+      for (const auto& key : far) octree.deleteNode(key);
+    }
     last_prune_W_ = p_WR.head<2>();
   }
 
-  // the top of the occupied voxels per fine column of the window
+  // the top and bottom of the occupied voxels per fine column of the window
   const double res = params_.octree_resolution_m;
   const Eigen::Vector2d lo = grid.origin_W(), hi = grid.origin_W() + grid.length_m();
   const octomap::point3d bbx_min(lo.x() + 0.5 * res, lo.y() + 0.5 * res,
@@ -168,25 +176,26 @@ nav::GridMap ObstacleMapper::Extract(const Eigen::Vector3d& p_WR) {
   for (auto it = octree.begin_leafs_bbx(bbx_min, bbx_max), end = octree.end_leafs_bbx(); it != end;
        ++it) {
     if (!octree.isNodeOccupied(*it)) continue;
-    // a leaf may be a merged block of voxels: spread it over the columns it covers
+    // a leaf may be a merged block of voxels: spread it over the columns it covers (voxel
+    // edges lie on multiples of res, so rounding finds them exactly)
     const double half = 0.5 * it.getSize();
-    const double top = it.getZ() + half - 0.5 * res;
-    const int fx0 =
-        std::max(0, static_cast<int>(std::floor((it.getX() - half - lo.x()) / res + 1e-6)));
-    const int fy0 =
-        std::max(0, static_cast<int>(std::floor((it.getY() - half - lo.y()) / res + 1e-6)));
+    const float z_top = static_cast<float>(it.getZ() + half - 0.5 * res);
+    const float z_bottom = static_cast<float>(it.getZ() - half + 0.5 * res);
+    const int fx0 = std::max(0, static_cast<int>(std::lround((it.getX() - half - lo.x()) / res)));
+    const int fy0 = std::max(0, static_cast<int>(std::lround((it.getY() - half - lo.y()) / res)));
     const int fx1 =
-        std::min(fx_size, static_cast<int>(std::floor((it.getX() + half - lo.x()) / res + 1e-6)));
+        std::min(fx_size, static_cast<int>(std::lround((it.getX() + half - lo.x()) / res)));
     const int fy1 =
-        std::min(fy_size, static_cast<int>(std::floor((it.getY() + half - lo.y()) / res + 1e-6)));
+        std::min(fy_size, static_cast<int>(std::lround((it.getY() + half - lo.y()) / res)));
     for (int fy = fy0; fy < fy1; ++fy) {
       for (int fx = fx0; fx < fx1; ++fx) {
-        float& s = surface[fy * fx_size + fx];
-        if (std::isnan(s) || top > s) s = static_cast<float>(top);
+        const int index = fy * fx_size + fx;
+        if (std::isnan(top[index]) || z_top > top[index]) top[index] = z_top;
+        if (std::isnan(bottom[index]) || z_bottom < bottom[index]) bottom[index] = z_bottom;
       }
     }
   }
-  ExtractObstacles(surface, fine, params_, &grid);
+  ExtractObstacles(top, bottom, fine, params_, &grid);
   return grid;
 }
 

@@ -45,7 +45,8 @@ class ObstacleMapper {
   /// Fuses one cloud of sensor-frame points taken from the sensor pose X_WL (fast path).
   ObstacleInsertStats Insert(const std::vector<Eigen::Vector3f>& points_L,
                              const Eigen::Isometry3d& X_WL);
-  /// The same cloud through OcTree::insertPointCloud with free-space ray casting.
+  /// The same points as Insert() keeps (valid, in range) through OcTree::insertPointCloud with
+  /// free-space ray casting and no lazy evaluation: OctoMap's standard path.
   ObstacleInsertStats InsertWithRayCasting(const std::vector<Eigen::Vector3f>& points_L,
                                            const Eigen::Isometry3d& X_WL);
 

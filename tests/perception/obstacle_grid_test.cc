@@ -28,8 +28,8 @@ std::vector<float> SurfaceOf(const SyntheticTerrain& terrain, const nav::GridMap
 nav::GridMap Extracted(const SyntheticTerrain& terrain, const ObstacleMapParams& params,
                        const Eigen::Vector2d& p = {0.0, 0.0}) {
   nav::GridMap grid = MakeObstacleGrid(p, params);
-  ExtractObstacles(SurfaceOf(terrain, grid, params.fine_per_cell()), params.fine_per_cell(), params,
-                   &grid);
+  const auto surface = SurfaceOf(terrain, grid, params.fine_per_cell());
+  ExtractObstacles(surface, surface, params.fine_per_cell(), params, &grid);
   return grid;
 }
 
@@ -109,14 +109,14 @@ TEST_CASE("Unobserved cells stay unknown; NaN columns are skipped") {
     if (static_cast<int>(i % fx_size) < fx_size / 2)
       surface[i] = std::numeric_limits<float>::quiet_NaN();
   surface[30 * fine * fx_size + 30 * fine] = std::numeric_limits<float>::quiet_NaN();
-  ExtractObstacles(surface, fine, params, &grid);
+  ExtractObstacles(surface, surface, fine, params, &grid);
   CHECK(Count(grid, nav::kUnknownCost) == grid.num_cells() / 2);
   CHECK(Count(grid, nav::kFreeCost) == grid.num_cells() / 2);
   CHECK(grid.at("occupancy", {30, 30}) == nav::kFreeCost);
   // nothing observed at all: all unknown
   nav::GridMap empty = MakeObstacleGrid({0.0, 0.0}, params);
-  ExtractObstacles(std::vector<float>(surface.size(), std::numeric_limits<float>::quiet_NaN()),
-                   fine, params, &empty);
+  const std::vector<float> nothing(surface.size(), std::numeric_limits<float>::quiet_NaN());
+  ExtractObstacles(nothing, nothing, fine, params, &empty);
   CHECK(Count(empty, nav::kUnknownCost) == empty.num_cells());
 }
 

@@ -1,0 +1,200 @@
+#include "perception/octomap/obstacle_mapper.h"
+
+#include <doctest/doctest.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "tests/perception/synthetic_scene.h"
+
+namespace rover::perception {
+namespace {
+
+using testing::LidarSpec;
+using testing::RoundPit;
+using testing::RoundRock;
+using testing::ScanLidar;
+using testing::SensorPose;
+using testing::SyntheticTerrain;
+
+constexpr double kSensorHeight = 1.5;
+
+LidarSpec TestLidar() {
+  LidarSpec spec;
+  spec.channels = 64;
+  spec.azimuths = 720;
+  spec.min_elevation_deg = -40.0;
+  spec.max_elevation_deg = -3.0;
+  spec.max_range_m = 14.0;
+  spec.step_m = 0.03;
+  spec.noise_m = 0.01;
+  return spec;
+}
+
+// Scans from a few poses along x (the rover driving past), inserts them, extracts around p.
+nav::GridMap MapAround(const SyntheticTerrain& terrain, ObstacleMapper* mapper,
+                       const Eigen::Vector2d& p, int scans = 3) {
+  for (int k = 0; k < scans; ++k) {
+    const Eigen::Isometry3d X_WL =
+        SensorPose(terrain, p.x() - 0.5 * (scans - 1) + k, p.y(), kSensorHeight, 0.1 * k);
+    mapper->Insert(ScanLidar(terrain, X_WL, TestLidar(), 11 + k), X_WL);
+  }
+  return mapper->Extract({p.x(), p.y(), terrain.Ground(p.x(), p.y()) + kSensorHeight});
+}
+
+// Is any occupied cell centre within (radius + half a cell diagonal) of c?
+bool MarkedNear(const nav::GridMap& grid, const Eigen::Vector2d& c, double radius_m) {
+  for (int i = 0; i < grid.num_cells(); ++i)
+    if (grid.layer("occupancy")[i] == nav::kLethalCost &&
+        (grid.CenterOf(grid.CellOfIndex(i)) - c).norm() <= radius_m + 0.36)
+      return true;
+  return false;
+}
+
+TEST_CASE("Rocks taller than the hazard height within 10 m are marked with recall >= 95 %") {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), height(0.3, 0.8), radius(0.25, 0.6);
+  int tall = 0, found = 0, short_marked = 0, short_rocks = 0;
+  for (int scene = 0; scene < 3; ++scene) {
+    SyntheticTerrain terrain;
+    terrain.gx = 0.08 * scene;  // level, ~4.6 and ~9 degrees
+    terrain.gy = -0.03;
+    // rocks on a jittered ring grid 2..10 m away, far enough apart not to hide each other much
+    for (int ring = 1; ring <= 4; ++ring) {
+      const int n = 6 + 3 * ring;
+      for (int k = 0; k < n; ++k) {
+        const double r = 2.0 + 2.0 * ring - 1.0 + 0.4 * u(rng);
+        const double a = 2.0 * std::numbers::pi * (k + 0.3 * u(rng)) / n;
+        const bool is_tall = k % 4 != 0;
+        terrain.rocks.push_back(
+            {{r * std::cos(a), r * std::sin(a)}, radius(rng), is_tall ? height(rng) : 0.12});
+      }
+    }
+    ObstacleMapper mapper({});
+    const nav::GridMap grid = MapAround(terrain, &mapper, {0.0, 0.0});
+    for (const auto& rock : terrain.rocks) {
+      if (rock.center.norm() > 10.0) continue;
+      if (rock.height_m > mapper.params().hazard_height_m) {
+        ++tall;
+        found += MarkedNear(grid, rock.center, rock.radius_m);
+      } else {
+        ++short_rocks;
+        short_marked += MarkedNear(grid, rock.center, rock.radius_m);
+      }
+    }
+  }
+  INFO("tall rocks ", tall, ", marked ", found);
+  CHECK(tall > 60);
+  CHECK(found >= 0.95 * tall);
+  CHECK(short_marked <= 0.1 * short_rocks);
+}
+
+TEST_CASE("Flat and sloping ground has fewer than 2 % falsely occupied known cells") {
+  for (const double g : {0.0, 0.2, 0.35}) {  // level, ~11 and ~19 degrees
+    SyntheticTerrain terrain;
+    terrain.gx = g;
+    terrain.gy = 0.5 * g;
+    ObstacleMapper mapper({});
+    const nav::GridMap grid = MapAround(terrain, &mapper, {3.0, -2.0});
+    int known = 0, occupied = 0;
+    for (float v : grid.layer("occupancy")) {
+      known += v != nav::kUnknownCost;
+      occupied += v == nav::kLethalCost;
+    }
+    INFO("gradient ", g, ": ", occupied, " of ", known);
+    CHECK(known > 400);
+    CHECK(occupied < 0.02 * known);
+  }
+}
+
+TEST_CASE("A pit deeper than the hazard depth is marked") {
+  SyntheticTerrain terrain;
+  terrain.pits = {RoundPit{{5.0, 1.0}, 0.8, 0.6}, RoundPit{{-4.0, -3.0}, 0.6, 1.0}};
+  ObstacleMapper mapper({});
+  const nav::GridMap grid = MapAround(terrain, &mapper, {0.0, 0.0});
+  CHECK(MarkedNear(grid, {5.0, 1.0}, 0.8));
+  CHECK(MarkedNear(grid, {-4.0, -3.0}, 0.6));
+}
+
+TEST_CASE("The fast insert and naive insertPointCloud mark the same rocks") {
+  SyntheticTerrain terrain;
+  terrain.rocks = {{{4.0, 1.0}, 0.5, 0.5}, {{-3.0, -5.0}, 0.4, 0.6}, {{1.0, 7.0}, 0.6, 0.4}};
+  const Eigen::Isometry3d X_WL = SensorPose(terrain, 0.0, 0.0, kSensorHeight);
+  const auto cloud = ScanLidar(terrain, X_WL, TestLidar());
+  ObstacleMapper fast({}), naive({});
+  const auto fast_stats = fast.Insert(cloud, X_WL);
+  const auto naive_stats = naive.InsertWithRayCasting(cloud, X_WL);
+  CHECK(fast_stats.points_used == naive_stats.points_used);
+  // naive ray casting creates the free voxels along every ray
+  INFO("fast: ", fast_stats.voxels_hit, " voxels, ", fast.num_leaves(),
+       " leaves; naive: ", naive.num_leaves());
+  CHECK(naive.num_leaves() > 2 * fast.num_leaves());  // even after OctoMap merged free space
+  const Eigen::Vector3d p(0.0, 0.0, kSensorHeight);
+  const nav::GridMap a = fast.Extract(p), b = naive.Extract(p);
+  for (const auto& rock : terrain.rocks) {
+    CHECK(MarkedNear(a, rock.center, rock.radius_m));
+    CHECK(MarkedNear(b, rock.center, rock.radius_m));
+  }
+  int differ = 0, known = 0;
+  for (int i = 0; i < a.num_cells(); ++i) {
+    known += a.layer("occupancy")[i] != nav::kUnknownCost;
+    differ += a.layer("occupancy")[i] != b.layer("occupancy")[i];
+  }
+  CHECK(differ <= 0.02 * known);
+}
+
+TEST_CASE("Insert updates each distinct voxel once and clears a stale obstacle after rescans") {
+  SyntheticTerrain ground;
+  ObstacleMapper mapper({});
+  const Eigen::Isometry3d X_WL = SensorPose(ground, 0.0, 0.0, kSensorHeight);
+  mapper.Insert(ScanLidar(ground, X_WL, TestLidar(), 1), X_WL);
+  // a phantom rock (as from a wrong pose): points 0.35 m above the ground at (3, 0)
+  std::vector<Eigen::Vector3f> phantom;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j)
+      phantom.emplace_back(3.01f + 0.08f * i, 0.01f + 0.08f * j, 0.35f - 1.5f);
+  phantom.push_back(phantom.front());  // a duplicate of the same voxel
+  const auto stats = mapper.Insert(phantom, X_WL);
+  CHECK(stats.points_used == 26);
+  CHECK(stats.voxels_hit == 16);  // 5×5 points 0.08 m apart fall into 4×4 voxels of 0.1 m
+  const Eigen::Vector3d p(0.0, 0.0, kSensorHeight);
+  nav::GridMap grid = mapper.Extract(p);
+  CHECK(grid.at("occupancy", *grid.CellOf({3.1, 0.1})) == nav::kLethalCost);
+  // rescans of the true ground see through the phantom and clear it
+  int cleared = 0;
+  for (int k = 0; k < 4; ++k)
+    cleared += mapper.Insert(ScanLidar(ground, X_WL, TestLidar(), 2 + k), X_WL).voxels_cleared;
+  CHECK(cleared >= 16);
+  grid = mapper.Extract(p);
+  CHECK(grid.at("occupancy", *grid.CellOf({3.1, 0.1})) == nav::kFreeCost);
+}
+
+TEST_CASE("NaN points, empty clouds, bad poses and far moves give defined results") {
+  ObstacleMapper mapper({});
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  auto stats = mapper.Insert({}, Eigen::Isometry3d::Identity());
+  CHECK(stats.points_in == 0);
+  stats = mapper.Insert({Eigen::Vector3f(nan, 0, 0), Eigen::Vector3f(2, 0, -1),
+                         Eigen::Vector3f(1e6f, 0, 0), Eigen::Vector3f(0.1f, 0, 0)},
+                        Eigen::Isometry3d::Identity());
+  CHECK(stats.points_invalid == 1);
+  CHECK(stats.points_used == 1);
+  CHECK(stats.points_out_of_range == 2);
+  Eigen::Isometry3d bad = Eigen::Isometry3d::Identity();
+  bad.translation().z() = std::numeric_limits<double>::infinity();
+  CHECK(mapper.Insert({Eigen::Vector3f(2, 0, -1)}, bad).points_invalid == 1);
+  CHECK(mapper.InsertWithRayCasting({Eigen::Vector3f(2, 0, -1)}, bad).points_invalid == 1);
+  // a NaN rover position: an all-unknown grid
+  const nav::GridMap unknown = mapper.Extract({std::nan(""), 0.0, 0.0});
+  for (float v : unknown.layer("occupancy")) CHECK(v == nav::kUnknownCost);
+  // far from every voxel: all unknown, and the far voxels are pruned
+  CHECK(mapper.num_leaves() > 0);
+  const nav::GridMap far = mapper.Extract({500.0, 500.0, 0.0});
+  for (float v : far.layer("occupancy")) CHECK(v == nav::kUnknownCost);
+  CHECK(mapper.num_leaves() == 0);
+}
+
+}  // namespace
+}  // namespace rover::perception
