@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <stdexcept>
 
 #include "nav/astar.h"
 #include "nav/pose2.h"

@@ -1,0 +1,152 @@
+#include "nav/grid_mode.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "nav/demand.h"
+#include "nav/validate.h"
+
+namespace rover::nav {
+
+void GridModeParams::Validate() const {
+  CheckRange("speed_mps", speed_mps, 0.01, 10.0);
+  ValidateNested("astar", astar);
+  ValidateNested("smoothing", smoothing);
+  ValidateNested("pursuit", pursuit);
+  CheckRange("cost_tolerance", cost_tolerance, 1.0, 100.0);
+  CheckRange("retry_period_s", retry_period_s, 0.0, 60.0);
+  CheckRange("horizon_replan_m", horizon_replan_m, 0.0, 100.0);
+  CheckRange("stop_distance_m", stop_distance_m, 0.0, 50.0);
+}
+
+GridModeParams SafeModeDefaults() { return GridModeParams{}; }
+
+GridModeParams ConservativeModeDefaults() {
+  GridModeParams p;
+  p.speed_mps = 0.5;
+  p.astar.cost_model = CostModel::kCostWeighted;
+  p.astar.cost_weight = 3.0;
+  p.astar.unknown_policy = UnknownPolicy::kCost;
+  p.astar.unknown_cost = 60.0;
+  p.cost_tolerance = 70.0;
+  p.pursuit.max_lookahead_m = 2.0;
+  return p;
+}
+
+GridMode::GridMode(Mode mode, const GridModeParams& params) : mode_(mode), params_(params) {
+  ROVER_DEMAND(mode == Mode::kSafe || mode == Mode::kConservative);
+  params_.Validate();
+}
+
+void GridMode::AdoptPath(const Path2& path_W) {
+  path_ = path_W;
+  state_ = {};
+  own_plan_ = false;
+  path_projected_ = false;
+  planned_for_.reset();
+  last_failure_s_.reset();
+  pursuit_ = {};
+}
+
+void GridMode::Reset() { AdoptPath({}); }
+
+GridMode::PathState GridMode::CheckOnMap(const GridMap& map, const Eigen::Vector2d& p_W) const {
+  PathState s;
+  if (path_.empty()) return s;
+  // blocked means: a passable cell for this mode's planner no longer is (inflation included)
+  const std::vector<float> factors = StepFactors(map, "cost", params_.astar);
+  const auto& cost = map.layer("cost");
+  const PathProjection here = ProjectOntoPath(path_, p_W);
+  double arc = 0.0;
+  // the rover's own neighbourhood is exempt: A* lets it back out of an inflated band
+  const double exempt_m = params_.astar.inflation_radius_m;
+  for (std::size_t i = 0; i < path_.size(); ++i) {
+    if (i > 0) arc += (path_[i] - path_[i - 1]).norm();
+    if (arc < here.arc_length_m) continue;
+    const auto c = map.CellOf(path_[i]);
+    if (!c) continue;
+    const int idx = map.Index(*c);
+    if (cost[idx] >= 0.0f) s.max_cost = std::max(s.max_cost, cost[idx]);
+    if (factors[idx] < 0.0f && !s.blocked && (path_[i] - p_W).norm() > exempt_m) {
+      s.blocked = true;
+      s.blocked_arc_m = arc - here.arc_length_m;
+    }
+  }
+  return s;
+}
+
+ReplanReason GridMode::Trigger(const ModeInput& in, const PathState& state) const {
+  const bool retry_due =
+      !last_failure_s_ || in.t_s - *last_failure_s_ >= params_.retry_period_s - 1e-9;
+  if (!own_plan_)
+    return in.local_map && (retry_due || in.local_map_updated) ? ReplanReason::kNoPlan
+                                                               : ReplanReason::kNone;
+  if (!planned_for_ || (*planned_for_ - in.waypoint_W).norm() > 1e-6)
+    return ReplanReason::kNewWaypoint;
+  if (in.replan_signal) return ReplanReason::kSignal;
+  if (in.local_map_updated && state.blocked) return ReplanReason::kBlocked;
+  if (in.local_map_updated && state.max_cost >= params_.cost_tolerance &&
+      params_.cost_tolerance < 100.0)
+    return ReplanReason::kCostAbove;
+  if (in.local_map_updated && path_projected_) {
+    const PathProjection p = ProjectOntoPath(path_, in.X_WR.translation());
+    if (PathLength(path_) - p.arc_length_m < params_.horizon_replan_m)
+      return ReplanReason::kHorizon;
+  }
+  return ReplanReason::kNone;
+}
+
+ModeOutput GridMode::Step(const ModeInput& in) {
+  ModeOutput out;
+  const Eigen::Vector2d p = in.X_WR.translation();
+  // the path is checked against each new map (the check costs a pass over the window)
+  if (in.local_map && in.local_map_updated) state_ = CheckOnMap(*in.local_map, p);
+  PathState& state = state_;
+  out.replan_reason = Trigger(in, state);
+
+  // plan on the local map; keep the current path if the attempt fails
+  if (out.replan_reason != ReplanReason::kNone && in.local_map) {
+    last_plan_ = planner_.Plan(*in.local_map, "cost", p, in.waypoint_W, params_.astar);
+    out.plan_status = last_plan_.status;
+    if (last_plan_.status == PlanStatus::kFound) {
+      path_ = last_plan_.path_W;
+      if (params_.smooth_path)
+        path_ = SmoothPathInFreeSpace(path_, *in.local_map, planner_.factors(), params_.smoothing)
+                    .path_W;
+      own_plan_ = true;
+      path_projected_ = last_plan_.goal_projected;
+      planned_for_ = in.waypoint_W;
+      last_failure_s_.reset();
+      pursuit_ = {};
+      state = PathState{};  // the new path is passable on this map by construction
+    } else {
+      own_plan_ = false;
+      last_failure_s_ = in.t_s;
+    }
+  } else if (out.replan_reason != ReplanReason::kNone) {
+    out.replan_reason = ReplanReason::kNone;  // no map yet: nothing to plan on
+  }
+  out.has_own_plan = own_plan_;
+  out.following_adopted = !own_plan_ && !path_.empty();
+
+  // stop only when needed: nothing to follow, or a known block close ahead
+  if (path_.empty() || (state.blocked && state.blocked_arc_m < params_.stop_distance_m)) {
+    out.status = ModeStatus::kNoPath;
+    return out;
+  }
+  PurePursuitParams pp = params_.pursuit;
+  if (!in.final_waypoint || path_projected_) pp.approach_distance_m = 0.0;
+  const auto pursuit =
+      PurePursuitStep(in.X_WR, path_, params_.speed_mps, in.speed_mps, pp, &pursuit_);
+  out.cross_track_m = pursuit.cross_track_m;
+  out.cmd = pursuit.cmd;
+  out.status = ModeStatus::kFollowing;
+  if (pursuit.goal_reached) {
+    // the end of a border-projected path is not the waypoint: wait for the next plan there
+    const bool at_waypoint = (path_.back() - in.waypoint_W).norm() < 1e-6;
+    out.status = at_waypoint ? ModeStatus::kWaypointReached : ModeStatus::kNoPath;
+  }
+  return out;
+}
+
+}  // namespace rover::nav

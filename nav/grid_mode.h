@@ -1,0 +1,90 @@
+#pragma once
+/// The two map-based modes, one class with two configurations:
+///  - safe (rocky terrain, §III-D): A* on the binarised local obstacle map; replans on a new
+///    waypoint or when the path meets an obstacle; 0.8 m/s;
+///  - conservative (challenging terrain, §III-E): A* on the local costmap (cost-weighted);
+///    replans on collision or when the path meets cost above a tolerance; 0.5 m/s.
+/// Both also take the map server's replan signal, and replan when the path ends on the local
+/// map's border (waypoint beyond the window) and the rover nears that end.
+#include <optional>
+
+#include "nav/astar.h"
+#include "nav/bspline.h"
+#include "nav/navigation_mode.h"
+#include "nav/pure_pursuit.h"
+
+namespace rover::nav {
+
+struct GridModeParams {
+  double speed_mps{0.8};  ///< path-following speed, 0.01..10
+  AStarParams astar{.cost_model = CostModel::kBinary, .unknown_policy = UnknownPolicy::kFree};
+  bool smooth_path{true};  ///< B-spline the A* path (staying on passable cells)
+  SmoothingParams smoothing;
+  PurePursuitParams pursuit{
+      .lookahead_gain_s = 1.5, .min_lookahead_m = 1.0, .max_lookahead_m = 3.0};
+  /// Replan when a new map shows cost ≥ this on the path; 100 = collisions only, 1..100.
+  double cost_tolerance{100.0};
+  double retry_period_s{1.0};  ///< after a failed plan, retry at most this often, 0..60 s
+  /// Replan when the path ends on the map border and less than this remains, 0..100 m.
+  double horizon_replan_m{5.0};
+  /// Stop when the path is blocked within this distance and no new plan exists, 0..50 m.
+  double stop_distance_m{2.0};
+
+  template <class A>
+  void Serialize(A* a) {
+    a->Visit("speed_mps", &speed_mps);
+    a->Visit("astar", &astar);
+    a->Visit("smooth_path", &smooth_path);
+    a->Visit("smoothing", &smoothing);
+    a->Visit("pursuit", &pursuit);
+    a->Visit("cost_tolerance", &cost_tolerance);
+    a->Visit("retry_period_s", &retry_period_s);
+    a->Visit("horizon_replan_m", &horizon_replan_m);
+    a->Visit("stop_distance_m", &stop_distance_m);
+  }
+  void Validate() const;  ///< names nested fields ("astar.cost_weight")
+};
+
+/// The safe mode's defaults: binary A*, unknown cells free (the obstacle map marks what it saw),
+/// 0.8 m/s.
+GridModeParams SafeModeDefaults();
+/// The conservative mode's defaults: cost-weighted A* (α = 3), unknown cells costly, replan on
+/// cost ≥ 70, 0.5 m/s.
+GridModeParams ConservativeModeDefaults();
+
+class GridMode final : public NavigationMode {
+ public:
+  /// `mode` is kSafe or kConservative (demanded). @throws std::invalid_argument for bad params.
+  GridMode(Mode mode, const GridModeParams& params);
+  Mode mode() const override { return mode_; }
+  ModeOutput Step(const ModeInput& in) override;
+  const Path2& path() const override { return path_; }
+  void AdoptPath(const Path2& path_W) override;
+  void Reset() override;
+
+  /// The last A* result (for reports and tests).
+  const AStarResult& last_plan() const { return last_plan_; }
+
+ private:
+  struct PathState {
+    bool blocked{false};
+    double blocked_arc_m{0.0};  ///< arc length from the rover's projection to the first block
+    float max_cost{kUnknownCost};
+  };
+  PathState CheckOnMap(const GridMap& map, const Eigen::Vector2d& p_W) const;
+  ReplanReason Trigger(const ModeInput& in, const PathState& state) const;
+
+  Mode mode_;
+  GridModeParams params_;
+  AStarPlanner planner_;
+  AStarResult last_plan_;
+  Path2 path_;
+  bool own_plan_{false};
+  bool path_projected_{false};  ///< the own path ends on the map border, not at the waypoint
+  std::optional<Eigen::Vector2d> planned_for_;
+  std::optional<double> last_failure_s_;
+  PathState state_;  ///< the path against the latest map
+  PurePursuitState pursuit_;
+};
+
+}  // namespace rover::nav

@@ -1,0 +1,109 @@
+#pragma once
+/// The mode manager: terrain class → navigation mode (flat → efficient, rocky → safe,
+/// challenging → conservative) at the classification rate (0.2 Hz), with
+///  - hysteresis: a safer mode is taken at once; a less cautious one only after N consecutive
+///    classifications below the current mode (to the safest of them);
+///  - escalation: a mode without a plan of its own for T seconds hands over to the next safer
+///    mode; the conservative mode, when it cannot, stops the rover and reports;
+///  - a classifier failure policy: a failure keeps the mode; N consecutive failures go
+///    conservative.
+/// A state machine over passed-in times; no clock.
+#include <array>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "nav/mode.h"
+#include "nav/terrain_class.h"
+
+namespace rover::nav {
+
+struct ModeManagerParams {
+  Mode initial_mode{Mode::kConservative};  ///< the mode before the first classification
+  double classification_period_s{5.0};     ///< 0.2 Hz, 0.1..600 s
+  int step_down_count{2};                  ///< N agreeing classifications to step down, 1..100
+  double escalation_timeout_s{10.0};       ///< T without a plan before escalating, 0.1..600 s
+  /// After an escalation, no step down below the escalated mode for this long, 0..3600 s.
+  double escalation_hold_s{30.0};
+  int failure_limit{3};  ///< consecutive classifier failures → conservative
+  /// false (single-mode runs): a mode without a plan for T stops instead of escalating.
+  bool allow_escalation{true};
+
+  template <class A>
+  void Serialize(A* a) {
+    a->Visit("initial_mode", &initial_mode);
+    a->Visit("classification_period_s", &classification_period_s);
+    a->Visit("step_down_count", &step_down_count);
+    a->Visit("escalation_timeout_s", &escalation_timeout_s);
+    a->Visit("escalation_hold_s", &escalation_hold_s);
+    a->Visit("failure_limit", &failure_limit);
+    a->Visit("allow_escalation", &allow_escalation);
+  }
+  void Validate() const;  ///< throws std::invalid_argument naming the field
+};
+
+enum class SwitchReason {
+  kClassification,     ///< the class asked for another mode (hysteresis applied)
+  kEscalation,         ///< no plan for escalation_timeout_s
+  kClassifierFailure,  ///< failure_limit consecutive classifier failures
+  kStop,  ///< no plan for escalation_timeout_s in the conservative mode (or without escalation)
+};
+inline constexpr std::array<std::pair<SwitchReason, const char*>, 4> kSwitchReasonNames{{
+    {SwitchReason::kClassification, "classification"},
+    {SwitchReason::kEscalation, "escalation"},
+    {SwitchReason::kClassifierFailure, "classifier_failure"},
+    {SwitchReason::kStop, "stop"},
+}};
+inline constexpr const auto& EnumNames(SwitchReason) { return kSwitchReasonNames; }
+inline const char* ToString(SwitchReason r) {
+  return kSwitchReasonNames[static_cast<int>(r)].second;
+}
+
+/// A mode change (from ≠ to) or, for kStop, the decision to stop (from = to).
+struct ModeEvent {
+  double t_s{0.0};
+  Mode from{Mode::kConservative};
+  Mode to{Mode::kConservative};
+  SwitchReason reason{SwitchReason::kClassification};
+};
+
+class ModeManager {
+ public:
+  /// @throws std::invalid_argument for bad params.
+  explicit ModeManager(const ModeManagerParams& params = {});
+
+  Mode mode() const { return mode_; }
+  bool stopped() const { return stopped_; }
+  const std::vector<ModeEvent>& events() const { return events_; }
+
+  /// True when a classification should be requested at t_s (the first always is).
+  bool ClassificationDue(double t_s) const;
+  /// Records that a classification was requested at t_s (its result may arrive later).
+  void NoteClassificationRequested(double t_s);
+
+  /// A classifier result; std::nullopt is a failure (timeout, bad answer, …).
+  std::optional<ModeEvent> OnClassification(double t_s, std::optional<TerrainClass> terrain);
+  /// Called every control tick with whether the active mode has a plan of its own.
+  std::optional<ModeEvent> OnPlanning(double t_s, bool has_own_plan);
+
+  int consecutive_failures() const { return failures_; }
+  int pending_step_down() const { return down_count_; }
+
+ private:
+  ModeEvent SwitchTo(double t_s, Mode to, SwitchReason reason);
+
+  ModeManagerParams params_;
+  Mode mode_;
+  bool stopped_{false};
+  std::optional<double> last_request_s_;
+  int failures_{0};
+  int down_count_{0};
+  Mode down_target_{Mode::kEfficient};
+  std::optional<double> no_plan_since_s_;
+  std::optional<double> escalated_at_s_;
+  Mode escalation_floor_{Mode::kEfficient};
+  std::vector<ModeEvent> events_;
+};
+
+}  // namespace rover::nav

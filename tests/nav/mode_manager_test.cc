@@ -1,0 +1,187 @@
+#include "nav/mode_manager.h"
+
+#include <doctest/doctest.h>
+
+#include <optional>
+#include <stdexcept>
+#include <vector>
+
+using rover::nav::Mode;
+using rover::nav::ModeManager;
+using rover::nav::ModeManagerParams;
+using rover::nav::SwitchReason;
+using rover::nav::TerrainClass;
+
+namespace {
+
+constexpr auto F = TerrainClass::kFlat;
+constexpr auto R = TerrainClass::kRocky;
+constexpr auto C = TerrainClass::kChallenging;
+constexpr auto E = Mode::kEfficient;
+constexpr auto S = Mode::kSafe;
+constexpr auto K = Mode::kConservative;
+
+// one classification per 5 s; std::nullopt is a classifier failure
+struct Row {
+  const char* name;
+  Mode initial;
+  std::vector<std::optional<TerrainClass>> results;
+  std::vector<Mode> modes_after;            // the mode after each result
+  std::optional<SwitchReason> last_reason;  // reason of the last switch (nullopt: none)
+};
+
+}  // namespace
+
+TEST_CASE("Mode manager: every class-driven transition, with hysteresis and failure policy") {
+  const std::vector<Row> table = {
+      // up at once
+      {"efficient → safe at once", E, {R}, {S}, SwitchReason::kClassification},
+      {"efficient → conservative at once", E, {C}, {K}, SwitchReason::kClassification},
+      {"safe → conservative at once", S, {C}, {K}, SwitchReason::kClassification},
+      // down after N = 2 agreeing classifications
+      {"safe → efficient after two flats", S, {F, F}, {S, E}, SwitchReason::kClassification},
+      {"conservative → safe after two rockies", K, {R, R}, {K, S}, SwitchReason::kClassification},
+      {"conservative → efficient after two flats",
+       K,
+       {F, F},
+       {K, E},
+       SwitchReason::kClassification},
+      {"a mixed run of lower classes steps down to the safest of them",
+       K,
+       {F, R},
+       {K, S},
+       SwitchReason::kClassification},
+      {"an agreeing class in between resets the count", K, {F, C, F}, {K, K, K}, std::nullopt},
+      {"staying in class changes nothing", S, {R, R, R}, {S, S, S}, std::nullopt},
+      {"a safer class interrupts a step down", S, {F, C}, {S, K}, SwitchReason::kClassification},
+      // failures
+      {"a failure keeps the mode", E, {std::nullopt}, {E}, std::nullopt},
+      {"three failures in a row go conservative",
+       E,
+       {std::nullopt, std::nullopt, std::nullopt},
+       {E, E, K},
+       SwitchReason::kClassifierFailure},
+      {"a success resets the failure count",
+       S,
+       {std::nullopt, std::nullopt, R, std::nullopt, std::nullopt},
+       {S, S, S, S, S},
+       std::nullopt},
+      {"a failure breaks a step down", K, {F, std::nullopt, F}, {K, K, K}, std::nullopt},
+      {"failures while conservative change nothing",
+       K,
+       {std::nullopt, std::nullopt, std::nullopt},
+       {K, K, K},
+       std::nullopt},
+  };
+  for (const auto& row : table) {
+    INFO(row.name);
+    ModeManagerParams p;
+    p.initial_mode = row.initial;
+    ModeManager m(p);
+    REQUIRE(row.results.size() == row.modes_after.size());
+    for (std::size_t i = 0; i < row.results.size(); ++i) {
+      const double t = 5.0 * i;
+      CHECK(m.ClassificationDue(t));
+      m.NoteClassificationRequested(t);
+      CHECK_FALSE(m.ClassificationDue(t + 4.9));
+      m.OnClassification(t, row.results[i]);
+      CHECK(m.mode() == row.modes_after[i]);
+    }
+    if (row.last_reason) {
+      REQUIRE_FALSE(m.events().empty());
+      CHECK(m.events().back().reason == *row.last_reason);
+      CHECK(m.events().back().to == row.modes_after.back());
+    } else {
+      CHECK(m.events().empty());
+    }
+  }
+}
+
+TEST_CASE("Mode manager step-down count N is configurable") {
+  for (int n : {1, 3, 5}) {
+    ModeManagerParams p;
+    p.initial_mode = K;
+    p.step_down_count = n;
+    ModeManager m(p);
+    for (int i = 0; i < n - 1; ++i) {
+      m.OnClassification(5.0 * i, F);
+      CHECK(m.mode() == K);
+    }
+    m.OnClassification(5.0 * n, F);
+    CHECK(m.mode() == E);
+  }
+}
+
+TEST_CASE("Mode manager escalates a mode without a plan for T seconds, then stops") {
+  ModeManagerParams p;
+  p.initial_mode = E;
+  p.escalation_timeout_s = 10.0;
+  ModeManager m(p);
+  struct Tick {
+    double t_s;
+    bool has_plan;
+    Mode expected;
+    bool stopped;
+  };
+  const std::vector<Tick> ticks = {
+      {0.0, true, E, false},   {1.0, false, E, false},
+      {10.9, false, E, false}, {11.0, false, S, false},  // 10 s without a plan: safe
+      {15.0, true, S, false},                            // a plan resets the timer
+      {16.0, false, S, false}, {25.9, false, S, false},
+      {26.0, false, K, false},                          // safe could not either: conservative
+      {35.0, false, K, false}, {36.0, false, K, true},  // conservative cannot: stop
+      {50.0, true, K, true},                            // a stop is final
+  };
+  for (const auto& tk : ticks) {
+    INFO("t = " << tk.t_s);
+    m.OnPlanning(tk.t_s, tk.has_plan);
+    CHECK(m.mode() == tk.expected);
+    CHECK(m.stopped() == tk.stopped);
+  }
+  REQUIRE(m.events().size() == 3u);
+  CHECK(m.events()[0].reason == SwitchReason::kEscalation);
+  CHECK(m.events()[1].reason == SwitchReason::kEscalation);
+  CHECK(m.events()[2].reason == SwitchReason::kStop);
+  CHECK_FALSE(m.ClassificationDue(60.0));
+  CHECK_FALSE(m.OnClassification(60.0, C).has_value());
+}
+
+TEST_CASE("Mode manager holds an escalated mode against step-downs for the hold time") {
+  ModeManagerParams p;
+  p.initial_mode = S;
+  p.escalation_timeout_s = 5.0;
+  p.escalation_hold_s = 30.0;
+  p.step_down_count = 1;
+  ModeManager m(p);
+  m.OnPlanning(0.0, false);
+  m.OnPlanning(5.0, false);
+  REQUIRE(m.mode() == K);
+  m.OnClassification(10.0, F);  // inside the hold: stays conservative
+  CHECK(m.mode() == K);
+  m.OnClassification(40.0, F);  // after it: steps down
+  CHECK(m.mode() == E);
+}
+
+TEST_CASE("Mode manager without escalation stops the mode it was given") {
+  ModeManagerParams p;
+  p.initial_mode = E;
+  p.allow_escalation = false;
+  p.escalation_timeout_s = 2.0;
+  ModeManager m(p);
+  m.OnPlanning(0.0, false);
+  const auto e = m.OnPlanning(2.0, false);
+  REQUIRE(e.has_value());
+  CHECK(e->reason == SwitchReason::kStop);
+  CHECK(m.mode() == E);
+  CHECK(m.stopped());
+}
+
+TEST_CASE("ModeManagerParams::Validate names the bad field") {
+  ModeManagerParams p;
+  p.step_down_count = 0;
+  CHECK_THROWS_WITH_AS(ModeManager{p}, doctest::Contains("step_down_count"), std::invalid_argument);
+  p = {};
+  p.classification_period_s = -5;
+  CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("classification_period_s"),
+                       std::invalid_argument);
+}
