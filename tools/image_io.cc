@@ -1,5 +1,6 @@
 #include "tools/image_io.h"
 
+#include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -34,7 +35,8 @@ cv::Mat ToBgr(const Image8& image) {
 std::vector<std::uint8_t> EncodeImage(const Image8& image, const std::string& ext,
                                       int jpeg_quality) {
   const std::string e = Extension("x" + ext);
-  if (e != ".png" && e != ".jpg") throw std::invalid_argument("unsupported image extension '" + ext + "'");
+  if (e != ".png" && e != ".jpg")
+    throw std::invalid_argument("unsupported image extension '" + ext + "'");
   std::vector<int> params;
   if (e == ".jpg") params = {cv::IMWRITE_JPEG_QUALITY, jpeg_quality};
   if (e == ".png") params = {cv::IMWRITE_PNG_COMPRESSION, 6};
@@ -63,6 +65,9 @@ void WritePng16(const std::string& path, const Image16& image) {
 }
 
 Image8 ReadImage(const std::string& path, bool grey) {
+  // checked first: OpenCV logs a warning of its own for a missing file
+  if (!std::filesystem::is_regular_file(path))
+    throw std::runtime_error(path + ": cannot be read (no such file)");
   const cv::Mat m = cv::imread(path, grey ? cv::IMREAD_GRAYSCALE : cv::IMREAD_COLOR);
   if (m.empty()) throw std::runtime_error(path + ": cannot be read as an image");
   Image8 out;
@@ -80,6 +85,8 @@ Image8 ReadImage(const std::string& path, bool grey) {
 }
 
 Image16 ReadPng16(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path))
+    throw std::runtime_error(path + ": cannot be read (no such file)");
   const cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
   if (m.empty()) throw std::runtime_error(path + ": cannot be read as an image");
   if (m.type() != CV_16UC1) throw std::runtime_error(path + ": expected a 16-bit grey PNG");

@@ -165,7 +165,8 @@ sim::TerrainModel ReadTerrainFiles(const fs::path& dir) {
   const fs::path rocks_path = dir / "rocks.json";
   const fs::path hazards_path = dir / "hazards.json";
   try {
-    for (const auto& r : ReadJson(rocks_path).at("rocks")) {
+    const json rocks = ReadJson(rocks_path);
+    for (const auto& r : rocks.at("rocks")) {
       sim::Rock rock;
       rock.id = r.at("id").get<int>();
       rock.center_W = Vec3(r.at("center_m"));
