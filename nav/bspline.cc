@@ -61,9 +61,10 @@ CsGuide MakeCsGuide(const Eigen::Vector2d& p, double yaw, const Eigen::Vector2d&
   return guide;
 }
 
-bool IsFree(const GridMap& map, const std::vector<float>& factors, const Eigen::Vector2d& p) {
+// the step factor under p; −1 (blocked) off the map
+float FactorAt(const GridMap& map, const std::vector<float>& factors, const Eigen::Vector2d& p) {
   const auto c = map.CellOf(p);
-  return c && factors[map.Index(*c)] >= 0.0f;
+  return c ? factors[map.Index(*c)] : -1.0f;
 }
 
 }  // namespace
@@ -193,6 +194,10 @@ SmoothedPath SmoothPathInFreeSpace(const Path2& path_W, const GridMap& map,
   out.path_W = path_W;
   if (path_W.size() < 3) return out;
   const double length = PathLength(path_W);
+  // the costliest cell the input crosses: the smooth path may not enter a costlier one
+  float max_factor = 0.0f;
+  for (const auto& q : ResamplePath(path_W, 0.5 * map.resolution_m()))
+    max_factor = std::max(max_factor, FactorAt(map, factors, q));
   for (double spacing = std::min(params.control_spacing_m, length / 2.0);
        spacing >= map.resolution_m() * 0.999; spacing /= 2.0) {
     const Path2 control = ResamplePath(path_W, spacing);
@@ -201,7 +206,8 @@ SmoothedPath SmoothPathInFreeSpace(const Path2& path_W, const GridMap& map,
     Path2 samples = spline.Sample(params.sample_step_m);
     bool ok = true;
     for (const auto& q : samples) {
-      if (!IsFree(map, factors, q) ||
+      const float f = FactorAt(map, factors, q);
+      if (f < 0.0f || f > max_factor ||
           ProjectOntoPath(path_W, q).distance_m > params.max_deviation_m) {
         ok = false;
         break;

@@ -94,9 +94,9 @@ struct SmoothedPath {
 };
 
 /// Smooths a polyline (an A* path) with a B-spline whose every sample lies on a passable cell
-/// (factors[i] >= 0, as AStarPlanner::factors(); geometry from `map`) and within
-/// max_deviation_m of the input. The control spacing halves until both hold; below one cell the
-/// input itself is returned (smoothed = false).
+/// (factors[i] >= 0, as AStarPlanner::factors(); geometry from `map`) no costlier than the
+/// costliest cell the input crosses, and within max_deviation_m of the input. The control spacing
+/// halves until both hold; below one cell the input itself is returned (smoothed = false).
 SmoothedPath SmoothPathInFreeSpace(const Path2& path_W, const GridMap& map,
                                    const std::vector<float>& factors,
                                    const SmoothingParams& params);

@@ -1,0 +1,265 @@
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <stdexcept>
+#include <vector>
+
+#include "nav/efficient_mode.h"
+#include "nav/grid_mode.h"
+#include "nav/map_server.h"
+#include "nav/navigator.h"
+#include "nav/pose2.h"
+
+using namespace rover::nav;
+
+namespace {
+
+Eigen::Isometry2d Integrate(const Eigen::Isometry2d& X, const DriveCommand& c, double dt) {
+  const double yaw = Yaw(X);
+  Eigen::Vector2d p = X.translation();
+  const double v = c.v_mps, w = c.omega_radps;
+  if (std::abs(w) < 1e-9) {
+    p += v * dt * Eigen::Vector2d(std::cos(yaw), std::sin(yaw));
+  } else {
+    p += v / w *
+         Eigen::Vector2d(std::sin(yaw + w * dt) - std::sin(yaw),
+                         -std::cos(yaw + w * dt) + std::cos(yaw));
+  }
+  return MakePose2(p.x(), p.y(), yaw + w * dt);
+}
+
+// a world: a truth costmap, a map server fed by a 10 m "sensor" around the rover at `map_hz`
+struct World {
+  GridMap truth;
+  MapServer server;
+  World(int size, double res) : truth({0, 0}, res, size, size), server({0, 0}, res, size, size) {
+    truth.AddLayer("cost", 0.0f);
+  }
+  void Rock(const Eigen::Vector2d& c, double r, float cost = 100.0f) {
+    for (int iy = 0; iy < truth.size_y(); ++iy)
+      for (int ix = 0; ix < truth.size_x(); ++ix)
+        if ((truth.CenterOf({ix, iy}) - c).norm() <= r) truth.at("cost", {ix, iy}) = cost;
+  }
+  double range_m{10.0};
+  void Sense(const Eigen::Vector2d& p, Mode mode, double t) {
+    const Eigen::Vector2i lo = truth.UnboundedCellOf(p - Eigen::Vector2d(10, 10)).cwiseMax(0);
+    const Eigen::Vector2i hi =
+        truth.UnboundedCellOf(p + Eigen::Vector2d(10, 10))
+            .cwiseMin(Eigen::Vector2i(truth.size_x() - 1, truth.size_y() - 1));
+    GridMap local(truth.CenterOf(lo) - Eigen::Vector2d::Constant(truth.resolution_m() / 2),
+                  truth.resolution_m(), hi.x() - lo.x() + 1, hi.y() - lo.y() + 1);
+    local.AddLayer("cost", kUnknownCost);
+    for (int iy = 0; iy < local.size_y(); ++iy)
+      for (int ix = 0; ix < local.size_x(); ++ix) {
+        const Eigen::Vector2i c = lo + Eigen::Vector2i(ix, iy);
+        if ((truth.CenterOf(c) - p).norm() <= range_m)
+          local.at("cost", {ix, iy}) = truth.at("cost", c);
+      }
+    server.Merge(local, "cost", mode, t);
+  }
+};
+
+struct Run {
+  bool reached{false};
+  double time_s{0};
+  double min_clearance_m{1e9};  // to truth cells with cost ≥ 100
+  double min_y_in_band_m{1e9};  // lowest y while 19 m < x < 21 m (the conservative test's band)
+  std::vector<ReplanReason> replans;
+  std::vector<ModeEvent> events;
+  std::vector<Mode> modes;  // per tick
+  std::vector<double> speeds;
+  bool stopped{false};
+  Eigen::Vector2d final_W{0, 0};
+};
+
+double Clearance(const GridMap& truth, const Eigen::Vector2d& p) {
+  double best = 1e9;
+  for (int iy = 0; iy < truth.size_y(); ++iy)
+    for (int ix = 0; ix < truth.size_x(); ++ix)
+      if (truth.at("cost", {ix, iy}) >= 100.0f)
+        best = std::min(best, (truth.CenterOf({ix, iy}) - p).norm());
+  return best;
+}
+
+// the closed loop of tools/ in miniature: 10 Hz control, maps at 1 Hz, path check at 1 Hz
+Run Drive(Navigator* nav, World* w, Eigen::Isometry2d X, const Eigen::Vector2d& goal,
+          double max_time_s, const std::function<void(double, Navigator*)>& classify = {}) {
+  Run run;
+  w->server.SetWaypoints({goal});
+  double speed = 0.0;
+  GridMap window;
+  for (double t = 0.0; t < max_time_s; t += 0.1) {
+    if (classify) classify(t, nav);
+    const Mode m = nav->manager().mode();
+    ModeInput in;
+    in.t_s = t;
+    in.X_WR = X;
+    in.speed_mps = speed;
+    const auto wp = w->server.CurrentWaypoint();
+    if (!wp) {
+      run.reached = true;
+      run.time_s = t;
+      break;
+    }
+    in.waypoint_W = *wp;
+    in.final_waypoint = w->server.IsFinalWaypoint();
+    const bool map_due = std::fmod(t + 1e-6, 1.0) < 0.05;
+    if (m != Mode::kEfficient && map_due) {
+      w->Sense(X.translation(), m, t);
+      window = w->server.Window(X.translation(), 20.0, w->truth.resolution_m(), m);
+      in.local_map_updated = true;
+    }
+    in.local_map = (m != Mode::kEfficient && window.num_cells() > 0) ? &window : nullptr;
+    const auto check = w->server.CheckPathIfDue(t, nav->path());
+    (void)check;
+    in.replan_signal = w->server.replan_requested();
+    const auto out = nav->Step(in);
+    if (out.mode_output.replan_reason != ReplanReason::kNone) {
+      run.replans.push_back(out.mode_output.replan_reason);
+      w->server.ClearReplanRequest();
+    }
+
+    run.modes.push_back(out.mode);
+    run.speeds.push_back(out.cmd.v_mps);
+    if (out.stopped) {
+      run.stopped = true;
+      break;
+    }
+    if (out.mode_output.status == ModeStatus::kWaypointReached)
+      w->server.AdvanceWaypoints(X.translation());
+    X = Integrate(X, out.cmd, 0.1);
+    speed = out.cmd.v_mps;
+    w->server.AdvanceWaypoints(X.translation());
+    run.min_clearance_m = std::min(run.min_clearance_m, Clearance(w->truth, X.translation()));
+    if (X.translation().x() > 19.0 && X.translation().x() < 21.0)
+      run.min_y_in_band_m = std::min(run.min_y_in_band_m, X.translation().y());
+  }
+  run.events = nav->manager().events();
+  run.final_W = X.translation();
+  return run;
+}
+
+NavParams Params(Mode initial) {
+  NavParams p;
+  p.manager.initial_mode = initial;
+  p.map_server.waypoint_reached_m = 0.5;
+  ApplyRoverLimits({.half_width_m = 0.6, .min_turn_radius_m = 1.5}, &p);
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("The efficient mode drives a B-spline to a waypoint at 2 m/s and stops there") {
+  World w(60, 0.5);
+  Navigator nav(Params(Mode::kEfficient));
+  const auto run = Drive(&nav, &w, MakePose2(5, 5, 0), {25, 15}, 60.0);
+  CHECK(run.reached);
+  // straight-line 22.4 m at 2 m/s is 11.2 s; the curve and the final approach add a little
+  CHECK(run.time_s < 16.0);
+  CHECK(*std::max_element(run.speeds.begin(), run.speeds.end()) == doctest::Approx(2.0));
+  CHECK(run.replans.front() == ReplanReason::kNoPlan);
+}
+
+TEST_CASE("The safe mode replans when a rock it discovers blocks its path") {
+  World w(60, 0.5);
+  w.range_m = 5.0;
+  w.Rock({11, 10}, 1.0);
+  Navigator nav(Params(Mode::kSafe));
+  const auto run = Drive(&nav, &w, MakePose2(5, 10, 0), {15, 10}, 100.0);
+  CHECK(run.reached);
+  CHECK(run.replans.front() == ReplanReason::kNoPlan);
+  CHECK(std::count(run.replans.begin(), run.replans.end(), ReplanReason::kBlocked) >= 1);
+  CHECK(run.min_clearance_m > 0.6 - 0.25);
+}
+
+TEST_CASE("The safe mode crosses a rock field it discovers on the way") {
+  World w(80, 0.5);
+  // a rock field across the straight line, seen only when within 10 m
+  w.Rock({20, 10}, 1.5);
+  w.Rock({20, 14}, 1.0);
+  w.Rock({20, 6}, 1.0);
+  w.Rock({30, 10}, 1.2);
+  Navigator nav(Params(Mode::kSafe));
+  const auto run = Drive(&nav, &w, MakePose2(5, 10, 0), {38, 10}, 200.0);
+  CHECK(run.reached);
+  // the inflation radius (0.6 m) from rock cell centres, less half a cell of tracking slack
+  CHECK(run.min_clearance_m > 0.6 - 0.25);
+  // the waypoint lies beyond the 20 m window: the path is re-extended as the rover nears its end
+  CHECK(std::count(run.replans.begin(), run.replans.end(), ReplanReason::kHorizon) >= 1);
+  CHECK(*std::max_element(run.speeds.begin(), run.speeds.end()) == doctest::Approx(0.8));
+}
+
+TEST_CASE("The conservative mode detours around cost above its tolerance") {
+  World w(80, 0.5);
+  // a costly (80) band across the route with a cheap gap to the north, inside the 10 m range
+  for (int iy = 0; iy < 30; ++iy)
+    for (int ix = 38; ix < 42; ++ix) w.truth.at("cost", {ix, iy}) = 80.0f;
+  NavParams p = Params(Mode::kConservative);
+  p.conservative.astar.cost_weight = 30.0;  // 2 m at factor 25 dwarfs the 20 m detour
+  Navigator nav(p);
+  const auto run = Drive(&nav, &w, MakePose2(5, 10, 0), {35, 10}, 400.0);
+  INFO("final position " << run.final_W.transpose());
+  CHECK(run.reached);
+  CHECK(run.min_clearance_m > 1e6);  // no lethal cell in this world at all
+  // never drove through the band: the route went round y ≥ 15
+  // (the band ends at y = 15; pure pursuit may shave its corner by a few centimetres)
+  CHECK(run.min_y_in_band_m > 14.8);
+  CHECK(std::count(run.replans.begin(), run.replans.end(), ReplanReason::kCostAbove) +
+            std::count(run.replans.begin(), run.replans.end(), ReplanReason::kNoPlan) >=
+        1);
+  CHECK(*std::max_element(run.speeds.begin(), run.speeds.end()) == doctest::Approx(0.5));
+}
+
+TEST_CASE("A switch keeps the rover moving on the old path until the new mode has a plan") {
+  World w(80, 0.5);
+  Navigator nav(Params(Mode::kEfficient));
+  // classified rocky at t = 3 s: safe mode, whose first map arrives at t = 4 s
+  const auto classify = [](double t, Navigator* n) {
+    if (std::abs(t - 3.0) < 0.05) n->OnClassification(t, TerrainClass::kRocky);
+  };
+  const auto run = Drive(&nav, &w, MakePose2(5, 10, 0), {35, 10}, 120.0, classify);
+  CHECK(run.reached);
+  REQUIRE(run.events.size() == 1u);
+  CHECK(run.events[0].from == Mode::kEfficient);
+  CHECK(run.events[0].to == Mode::kSafe);
+  // from the switch (tick 31) to the first map (tick 40) the rover drove on at the safe speed
+  for (int k = 31; k < 40; ++k) {
+    INFO("tick " << k);
+    CHECK(run.modes[k] == Mode::kSafe);
+    CHECK(run.speeds[k] > 0.7);  // about the safe speed (0.8), regulated a little in the turn
+  }
+}
+
+TEST_CASE("A walled-in waypoint escalates safe → conservative, then stops and reports") {
+  World w(60, 0.5);
+  // a closed ring of rock around the goal
+  for (int iy = 0; iy < 60; ++iy)
+    for (int ix = 0; ix < 60; ++ix) {
+      const double r = (w.truth.CenterOf({ix, iy}) - Eigen::Vector2d(15, 10)).norm();
+      if (r > 2.0 && r < 3.0) w.truth.at("cost", {ix, iy}) = 100.0f;
+    }
+  NavParams p = Params(Mode::kSafe);
+  p.manager.escalation_timeout_s = 5.0;
+  Navigator nav(p);
+  const auto run = Drive(&nav, &w, MakePose2(3, 10, 0), {15, 10}, 120.0);
+  CHECK_FALSE(run.reached);
+  CHECK(run.stopped);
+  REQUIRE(run.events.size() == 2u);
+  CHECK(run.events[0].reason == SwitchReason::kEscalation);
+  CHECK(run.events[0].to == Mode::kConservative);
+  CHECK(run.events[1].reason == SwitchReason::kStop);
+  CHECK(run.min_clearance_m > 0.3);  // it never drove into the ring
+}
+
+TEST_CASE("Mode params validate with the full field path") {
+  NavParams p;
+  p.safe.astar.cost_weight = -1;
+  CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("safe.astar.cost_weight"),
+                       std::invalid_argument);
+  p = {};
+  p.efficient.pursuit.min_lookahead_m = 0;
+  CHECK_THROWS_WITH_AS(Navigator{p}, doctest::Contains("efficient.pursuit.min_lookahead_m"),
+                       std::invalid_argument);
+}
