@@ -168,6 +168,7 @@ void RoverModel::Validate() const {
   CheckRange("wheels.wheelbase_m", wheels.wheelbase_m, 2.0 * wheels.radius_m,
              chassis.overall_length_m);
   // the belly must clear the wheel hubs at rest, or the rover rests on its belly
+  CheckRange("suspension.max_step_m", suspension.max_step_m, 0.0, 0.95 * wheels.radius_m);
   CheckRange("chassis.ground_clearance_m", chassis.ground_clearance_m, wheels.radius_m,
              chassis.overall_height_m);
 }

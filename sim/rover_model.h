@@ -81,14 +81,18 @@ struct WheelParams {
 };
 
 /// Suspension: one spring-damper per wheel along the body's z axis. The wheel finds the ground
-/// by a convex sweep of its shape from the top of its travel (hub + max_step_m) down to the
-/// bottom (hub − droop_m). The same wheel shape at the top of its travel is part of the chassis'
-/// collision shape: whatever the sweep cannot climb (a face taller than max_step_m) hits that
-/// shape and blocks, deflects or lifts the rover physically.
+/// by a convex sweep of a sphere of the wheel's radius from the top of its travel
+/// (hub + max_step_m) down to the bottom (hub − droop_m). A hit counts as rolling contact only
+/// when the contact lies within the angle θ_max from the wheel's bottom that a step of
+/// max_step_m makes at first touch (cos θ_max = 1 − max_step_m / radius_m); a steeper contact is
+/// a face the wheel cannot climb, and the wheel then stands on the ground found by a ray under
+/// its hub. What the wheel cannot climb is blocked physically: the chassis' collision shape holds,
+/// per wheel, the part of the wheel (at rest) that lies higher than max_step_m above its
+/// bottom, so a taller face meets it and stops, deflects or tips the rover.
 struct SuspensionParams {
-  double max_step_m{0.35};       ///< highest step a wheel can climb (= upward travel). MSL is
-                                 ///< rated for 0.65 m with its rocker-bogie; an independent
-                                 ///< spring per wheel is credited about half of that
+  double max_step_m{0.25};       ///< highest step a wheel can climb, < radius (= upward travel).
+                                 ///< MSL is rated for 0.65 m with its rocker-bogie; an
+                                 ///< independent spring per wheel is credited 0.83 wheel radii
   double droop_m{0.30};          ///< downward travel below the rest position
   double stiffness_npm{4000.0};  ///< ≈ 1.6× the static wheel load (618 N) per 0.25 m
   double damping_nspm{1500.0};   ///< ≈ 0.6 of critical for a sixth of the mass

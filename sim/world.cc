@@ -162,7 +162,7 @@ struct World::Impl {
 
   // rover
   std::unique_ptr<btBoxShape> body_shape;
-  std::vector<std::unique_ptr<btCylinderShape>> wheel_shapes;
+  std::vector<std::unique_ptr<btConvexHullShape>> wheel_shapes;
   std::unique_ptr<btCompoundShape> chassis_shape;
   std::unique_ptr<btRigidBody> chassis;
   std::unique_ptr<btSphereShape> sweep_shape;
@@ -349,15 +349,30 @@ void World::Impl::BuildRover(const Pose2Spec& start) {
   chassis_shape->addChildShape(
       btTransform(btQuaternion::getIdentity(), bt::ToBt(Eigen::Vector3d(X_BR * body_center_R))),
       body_shape.get());
+  // per wheel: the part of the wheel disc higher than max_step_m above its bottom (a circular
+  // segment extruded over the wheel width), at the rest position: what the wheel cannot climb
+  constexpr double kWheelMargin = 0.01;
+  const double r_in = w.radius_m - kWheelMargin;
+  const double z_cut = s.max_step_m - w.radius_m;                             // relative to the hub
+  const double a_cut = std::acos(std::clamp(z_cut / w.radius_m, -1.0, 1.0));  // from the top
   for (int i = 0; i < RoverModel::kNumWheels; ++i) {
-    // btCylinderShape's axis is y: the wheel axle
-    wheel_shapes.push_back(std::make_unique<btCylinderShape>(
-        btVector3(static_cast<btScalar>(w.radius_m), static_cast<btScalar>(w.width_m / 2),
-                  static_cast<btScalar>(w.radius_m))));
-    const Eigen::Vector3d top_R = model.WheelHub_R(i) + Eigen::Vector3d(0, 0, s.max_step_m);
+    auto hull = std::make_unique<btConvexHullShape>();
+    constexpr int kSegments = 24;
+    for (int k = 0; k <= kSegments; ++k) {
+      const double a = -a_cut + 2.0 * a_cut * k / kSegments;  // angle from +z toward +x
+      const double x = r_in * std::sin(a), z = std::max(z_cut, r_in * std::cos(a));
+      for (double y : {-w.width_m / 2 + kWheelMargin, w.width_m / 2 - kWheelMargin})
+        hull->addPoint(
+            btVector3(static_cast<btScalar>(x), static_cast<btScalar>(y), static_cast<btScalar>(z)),
+            false);
+    }
+    hull->recalcLocalAabb();
+    hull->setMargin(static_cast<btScalar>(kWheelMargin));
+    const Eigen::Vector3d hub_R = model.WheelHub_R(i);
     chassis_shape->addChildShape(
-        btTransform(btQuaternion::getIdentity(), bt::ToBt(Eigen::Vector3d(X_BR * top_R))),
-        wheel_shapes.back().get());
+        btTransform(btQuaternion::getIdentity(), bt::ToBt(Eigen::Vector3d(X_BR * hub_R))),
+        hull.get());
+    wheel_shapes.push_back(std::move(hull));
   }
   // inertia of a solid box spanning the wheels (mass is spread over the whole envelope)
   btVector3 inertia(0, 0, 0);
@@ -490,15 +505,42 @@ void World::Impl::UpdateWheels() {
     btVector3 f_t(0, 0, 0), l_t(0, 0, 0), p_c(0, 0, 0);
     ws.in_contact = false;
     ws.rock_id = -1;
-    if (sweep.hasHit()) {
-      const double x = (1.0 - sweep.m_closestHitFraction) * travel - sp.droop_m;
+    // a hit higher than max_step_m above the wheel's bottom where it is now is a face the wheel
+    // cannot climb: stand on the ground under the hub (the face meets the chassis' wheel shape)
+    bool hit = sweep.hasHit();
+    double fraction = sweep.m_closestHitFraction;
+    btVector3 hit_point = sweep.m_hitPointWorld, hit_normal = sweep.m_hitNormalWorld;
+    const btCollisionObject* hit_object = sweep.m_hitCollisionObject;
+    if (hit) {
+      const btVector3 bottom_now =
+          top_W - up_W * static_cast<btScalar>(sp.max_step_m - prev_suspension[i] + r);
+      const double step_up = (hit_point - bottom_now).dot(up_W);
+      if (step_up > sp.max_step_m + 1e-3) {
+        const btVector3 ray_to = bottom_W - up_W * static_cast<btScalar>(r);
+        btCollisionWorld::ClosestRayResultCallback ray(top_W, ray_to);
+        ray.m_collisionFilterGroup = btBroadphaseProxy::DefaultFilter;
+        ray.m_collisionFilterMask = btBroadphaseProxy::StaticFilter;
+        world->rayTest(top_W, ray_to, ray);
+        hit = ray.hasHit();
+        if (hit) {
+          // hub one radius above the ground point, as a fraction of the travel
+          const double drop = ray.m_closestHitFraction * (travel + r) - r;
+          fraction = std::clamp(drop / travel, 0.0, 1.0);
+          hit_point = ray.m_hitPointWorld;
+          hit_normal = ray.m_hitNormalWorld;
+          hit_object = ray.m_collisionObject;
+        }
+      }
+    }
+    if (hit) {
+      const double x = (1.0 - fraction) * travel - sp.droop_m;
       const double x_rate = (x - prev_suspension[i]) / dt;
       prev_suspension[i] = x;
       ws.suspension_m = x;
       load = std::clamp(static_load + sp.stiffness_npm * x + sp.damping_nspm * x_rate, 0.0,
                         sp.max_force_n);
-      p_c = sweep.m_hitPointWorld;
-      btVector3 n = sweep.m_hitNormalWorld;
+      p_c = hit_point;
+      btVector3 n = hit_normal;
       if (n.length2() < 1e-12f) n = up_W;
       n.normalize();
       // wheel heading projected on the contact plane
@@ -517,7 +559,7 @@ void World::Impl::UpdateWheels() {
       k_lat = mu_n / (soil.slip_angle_at_peak_rad * v_ref);
       const auto ground = terrain.ClassAt(bt::ToEigen(p_c).head<2>());
       c_rr = soil.rolling_resistance[ground ? static_cast<int>(*ground) : 0];
-      const int user = sweep.m_hitCollisionObject->getUserIndex();
+      const int user = hit_object->getUserIndex();
       ws.in_contact = load > 0.0;
       ws.rock_id = user >= 0 ? user : -1;
       ws.contact_W = bt::ToEigen(p_c);

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 #include "sim/rover_sim.h"
 #include "tests/sim/sim_fixtures.h"
@@ -41,7 +42,7 @@ TEST_CASE("A commanded 0.5 m/s on flat ground is reached within 2 s and held wit
   CHECK(sim.truth().forward_speed_mps() == doctest::Approx(0.5).epsilon(0.03));
   double lo = 1e9, hi = -1e9;
   while (sim.time_s() < t0 + 10.0) {
-    REQUIRE(sim.Step() == StepStatus::kOk);
+    if (sim.Step() != StepStatus::kOk) FAIL(sim.world().blowup_reason());
     lo = std::min(lo, sim.truth().forward_speed_mps());
     hi = std::max(hi, sim.truth().forward_speed_mps());
   }
@@ -50,6 +51,201 @@ TEST_CASE("A commanded 0.5 m/s on flat ground is reached within 2 s and held wit
   CHECK(hi < 0.5 * 1.03);
   CHECK(std::abs(sim.truth().X_WR.translation().y() - 6.0) < 0.05);
   CHECK(sim.safety().events().empty());
+}
+
+// least-squares circle through points (Kåsa fit): returns the radius
+double FitCircleRadius(const std::vector<Eigen::Vector2d>& p) {
+  Eigen::MatrixXd A(p.size(), 3);
+  Eigen::VectorXd b(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    A.row(i) << p[i].x(), p[i].y(), 1.0;
+    b(i) = -(p[i].squaredNorm());
+  }
+  const Eigen::Vector3d c = A.colPivHouseholderQr().solve(b);
+  const Eigen::Vector2d center(-c(0) / 2, -c(1) / 2);
+  return std::sqrt(center.squaredNorm() - c(2));
+}
+
+TEST_CASE("A commanded yaw rate on flat ground gives the turn radius v/w within 5 %") {
+  const TerrainModel t = PlaneTerrain(24, 24);
+  for (const double w : {0.1, -0.25}) {
+    CAPTURE(w);
+    RoverSim sim(t, RoverModel{}, Params(), {12.0, 12.0 - 0.5 / w, 0.0});
+    sim.StepTo(1.0);
+    sim.SetCommand({0.5, w});
+    sim.StepTo(6.0);  // past the acceleration ramp and the steering transient
+    std::vector<Eigen::Vector2d> path;
+    const double yaw0 = sim.truth().yaw_rad();
+    double yaw_travel = 0.0, prev = yaw0;
+    while (sim.time_s() < 6.0 + 0.8 * 2 * M_PI / std::abs(w) * 0.5) {
+      REQUIRE(sim.Step() == StepStatus::kOk);
+      if (sim.world().step_count() % 24 == 0)
+        path.push_back(sim.truth().X_WR.translation().head<2>());
+      const double y = sim.truth().yaw_rad();
+      yaw_travel += std::atan2(std::sin(y - prev), std::cos(y - prev));
+      prev = y;
+    }
+    const double radius = FitCircleRadius(path);
+    MESSAGE("w = " << w << ": radius " << radius << " m (expected " << 0.5 / std::abs(w)
+                   << "), yaw travelled " << yaw_travel << " rad");
+    CHECK(radius == doctest::Approx(0.5 / std::abs(w)).epsilon(0.05));
+    CHECK(yaw_travel * w > 0.0);
+    CHECK(sim.safety().events().empty());
+  }
+}
+
+TEST_CASE("Driving at 2 m/s into a rock taller than the climbable step is stopped or deflected") {
+  TerrainModel t = PlaneTerrain(24, 12);
+  const RoverModel model;
+  const double wheel_y = 6.0 + model.wheels.track_m / 2;  // the left wheels' line
+  double half = 0.0;
+  SUBCASE("a rock in the left wheels' path") {
+    half = 0.4;
+    t.rocks.push_back(BoxRock(7, {16.0, wheel_y, 0.0}, 2 * half, 2 * half, 0.4));
+  }
+  SUBCASE("a rock ahead of the body, between the wheel rows") {
+    half = 0.6;
+    t.rocks.push_back(BoxRock(7, {16.0, 6.0, 0.0}, 2 * half, 2 * half, 1.0));
+  }
+  const Rock& rock = t.rocks.back();
+  REQUIRE(rock.height_m > model.suspension.max_step_m);
+  RoverSim sim(t, model, Params(), {3.0, 6.0, 0.0});
+  sim.StepTo(0.5);
+  sim.SetCommand({2.0, 0.0});
+  double top_speed = 0.0, max_yaw = 0.0;
+  int wheels_inside_rock = 0;
+  while (sim.time_s() < 12.0) {
+    REQUIRE(sim.Step() == StepStatus::kOk);
+    const RoverState& s = sim.truth();
+    top_speed = std::max(top_speed, s.forward_speed_mps());
+    max_yaw = std::max(max_yaw, std::abs(s.yaw_rad()));
+    // no wheel hub below the rock's top may be inside its footprint: it was not driven through
+    for (int i = 0; i < RoverModel::kNumWheels; ++i) {
+      const Eigen::Vector3d hub = s.X_WR * model.WheelHub_R(i);
+      const bool inside = std::abs(hub.x() - rock.center_W.x()) < half &&
+                          std::abs(hub.y() - rock.center_W.y()) < half && hub.z() < rock.height_m;
+      wheels_inside_rock += inside;
+    }
+  }
+  const double x_end = sim.truth().X_WR.translation().x();
+  MESSAGE("top speed " << top_speed << " m/s, rover at x = " << x_end << ", max |yaw| "
+                       << max_yaw * 180 / M_PI << " deg");
+  CHECK(top_speed > 1.9);
+  CHECK(wheels_inside_rock == 0);
+  // stopped (the body stays behind the rock) or deflected (turned away by the strike)
+  CHECK((x_end + model.chassis.body_length_m / 2 < rock.center_W.x() - half + 0.05 ||
+         max_yaw > 10.0 * M_PI / 180.0));
+  int rock_hazards = 0;
+  for (const auto& e : sim.safety().events()) {
+    MESSAGE(std::string(ToString(e.kind))
+            << " " << e.object << " " << e.part << " t=" << e.t_s << " magnitude=" << e.magnitude);
+    if (e.object == "rock 7" &&
+        (e.kind == HazardKind::kRockStrike || e.kind == HazardKind::kRockStep))
+      ++rock_hazards;
+  }
+  CHECK(rock_hazards >= 1);
+}
+
+TEST_CASE("Driving at 2 m/s over rocks well below the climbable step raises no hazard") {
+  TerrainModel t = PlaneTerrain(30, 12);
+  const RoverModel model;
+  int id = 0;
+  for (double x = 10.0; x < 22.0; x += 2.5) {
+    t.rocks.push_back(BoxRock(id++, {x, 6.0 + model.wheels.track_m / 2, 0.0}, 0.25, 0.25, 0.12));
+    t.rocks.push_back(
+        BoxRock(id++, {x + 1.2, 6.0 - model.wheels.track_m / 2, 0.0}, 0.3, 0.3, 0.15));
+    t.rocks.push_back(BoxRock(id++, {x + 0.6, 6.0, 0.0}, 0.3, 0.3, 0.2));  // under the belly
+  }
+  RoverSim sim(t, model, Params(), {3.0, 6.0, 0.0});
+  sim.StepTo(0.5);
+  sim.SetCommand({2.0, 0.0});
+  int wheel_on_rock_steps = 0;
+  while (sim.time_s() < 14.0) {
+    REQUIRE(sim.Step() == StepStatus::kOk);
+    for (const auto& w : sim.truth().wheels) wheel_on_rock_steps += w.rock_id >= 0;
+  }
+  for (const auto& e : sim.safety().events())
+    MESSAGE(std::string(ToString(e.kind)) << " " << e.object << " " << e.part << " t=" << e.t_s);
+  CHECK(sim.truth().X_WR.translation().x() > 24.0);  // it went over them
+  CHECK(wheel_on_rock_steps > 20);                   // the wheels did ride on them
+  CHECK(sim.safety().events().empty());
+}
+
+TEST_CASE(
+    "A slope steeper than the tilt limit makes the rover slide, stall or tip, with a hazard") {
+  const RoverModel model;
+  const TerrainModel t = PlaneTerrain(24, 12, 35.0);
+  RoverSim sim(t, model, Params(), {10.0, 6.0, 0.0});
+  sim.SetCommand({0.5, 0.0});
+  REQUIRE(sim.StepTo(10.0) == StepStatus::kOk);
+  const double progress = sim.truth().X_WR.translation().x() - 10.0;
+  MESSAGE("progress up a 35 deg slope in 10 s: " << progress << " m");
+  CHECK(progress < 2.0);  // 5 m if it climbed
+  CHECK(sim.safety().Count(HazardKind::kTipOver) >= 1);
+}
+
+TEST_CASE("A 10 degree slope is climbed, with positive wheel slip") {
+  const RoverModel model;
+  const TerrainModel t = PlaneTerrain(24, 12, 10.0);
+  RoverSim sim(t, model, Params(), {4.0, 6.0, 0.0});
+  sim.StepTo(0.5);
+  sim.SetCommand({0.5, 0.0});
+  sim.StepTo(3.0);
+  double slip_sum = 0.0;
+  int n = 0;
+  const double x0 = sim.truth().X_WR.translation().x();
+  while (sim.time_s() < 13.0) {
+    REQUIRE(sim.Step() == StepStatus::kOk);
+    for (const auto& w : sim.truth().wheels) slip_sum += w.slip, ++n;
+  }
+  const double climbed = sim.truth().X_WR.translation().x() - x0;
+  const double slip = slip_sum / n;
+  MESSAGE("10 deg slope: climbed " << climbed << " m in 10 s, mean slip " << slip);
+  CHECK(climbed > 4.0);
+  CHECK(slip > 0.005);
+  CHECK(slip < 0.3);
+  CHECK(sim.safety().events().empty());
+}
+
+TEST_CASE("The same seed and commands give the same run bit for bit") {
+  TerrainModel t = PlaneTerrain(20, 12);
+  t.rocks.push_back(BoxRock(1, {9.0, 7.4, 0.0}, 0.3, 0.3, 0.15));
+  auto run = [&](std::uint64_t seed) {
+    RoverSimParams p = Params();
+    p.seed = seed;
+    RoverSim sim(t, RoverModel{}, p, {3.0, 6.0, 0.0});
+    std::vector<double> trace;
+    sim.SetCommand({1.0, 0.05});
+    while (sim.time_s() < 6.0) {
+      sim.Step();
+      if (sim.world().step_count() % 12 == 0) {
+        const auto& X = sim.truth().X_WR.matrix();
+        trace.insert(trace.end(), X.data(), X.data() + 16);
+        const auto& E = sim.estimate().X_WR.matrix();
+        trace.insert(trace.end(), E.data(), E.data() + 16);
+        for (const auto& w : sim.truth().wheels) trace.push_back(w.spin_radps);
+      }
+    }
+    return trace;
+  };
+  const auto a = run(5), b = run(5), c = run(6);
+  REQUIRE(a.size() == b.size());
+  CHECK(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0);
+  CHECK(std::memcmp(a.data(), c.data(), a.size() * sizeof(double)) != 0);
+}
+
+TEST_CASE("A physics blow-up stops the run with a reason") {
+  RoverModel model;
+  // valid values, but c·dt/m ≫ 2 at 240 Hz: the explicit spring-damper force diverges
+  model.suspension.damping_nspm = 9e5;
+  model.suspension.max_force_n = 1e7;
+  const TerrainModel t = PlaneTerrain(12, 12);
+  RoverSim sim(t, model, Params(), {6.0, 6.0, 0.0});
+  const StepStatus status = sim.StepTo(5.0);
+  CHECK(status == StepStatus::kBlowUp);
+  MESSAGE(sim.world().blowup_reason());
+  CHECK(sim.world().blowup_reason().find("t = ") != std::string::npos);
+  CHECK(sim.truth().X_WR.matrix().allFinite());
 }
 
 }  // namespace
