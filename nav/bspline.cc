@@ -10,10 +10,11 @@
 namespace rover::nav {
 namespace {
 
-// positive angle in [0, 2π)
+// positive angle in [0, 2π); a hair below 2π is rounding of 0 (a goal dead ahead), so 0
 double PositiveAngle(double a) {
   a = std::fmod(a, 2.0 * M_PI);
-  return a < 0.0 ? a + 2.0 * M_PI : a;
+  if (a < 0.0) a += 2.0 * M_PI;
+  return a > 2.0 * M_PI - 1e-9 ? 0.0 : a;
 }
 
 struct CsGuide {

@@ -3,6 +3,8 @@
 /// The rover-dependent fields (A* inflation = half-width, curvature limits = 1 / minimum turn
 /// radius) are filled by tools/ from the rover model before a config file overrides them;
 /// ApplyRoverLimits() does that in one place.
+#include <algorithm>
+
 #include "nav/efficient_mode.h"
 #include "nav/grid_mode.h"
 #include "nav/map_server.h"
@@ -40,22 +42,29 @@ struct NavParams {
   }
 };
 
-/// The rover's geometry as navigation needs it (from the rover model, in tools/).
+/// The rover's geometry and limits as navigation needs them (from the rover model, in tools/).
 struct RoverLimits {
-  double half_width_m{0.6};       ///< footprint half-width (A* inflation, path checks)
-  double min_turn_radius_m{2.0};  ///< minimum turn radius (curve bound, pursuit clamp)
+  double half_width_m{0.6};        ///< footprint half-width (A* inflation, path checks), > 0
+  double min_turn_radius_m{0.0};   ///< steering's own minimum turn radius (0: point turns)
+  double max_yaw_rate_radps{0.6};  ///< yaw-rate clamp: at speed v the radius is ≥ v / this
 };
 
-/// Writes the rover-dependent fields of `params` from `rover`: A* inflation radii, the map
-/// server's path-check radius, the efficient curve's turn radius and every pure-pursuit
-/// curvature clamp.
+/// The turn radius a mode driving at speed_mps can hold: max(min_turn_radius_m, v / ω_max),
+/// never below 1 cm.
+inline double TurnRadiusAt(const RoverLimits& rover, double speed_mps) {
+  return std::max({rover.min_turn_radius_m, speed_mps / rover.max_yaw_rate_radps, 0.01});
+}
+
+/// Writes the rover-dependent fields of `params` from `rover`: A* inflation radii and the map
+/// server's path-check radius (half-width); each mode's curvature clamps and the efficient
+/// curve's radius (TurnRadiusAt the mode's speed).
 inline void ApplyRoverLimits(const RoverLimits& rover, NavParams* params) {
-  const double k = 1.0 / rover.min_turn_radius_m;
-  params->efficient.curve.min_turn_radius_m = rover.min_turn_radius_m;
-  params->efficient.pursuit.max_curvature_per_m = k;
+  const double r_eff = TurnRadiusAt(rover, params->efficient.speed_mps);
+  params->efficient.curve.min_turn_radius_m = r_eff;
+  params->efficient.pursuit.max_curvature_per_m = 1.0 / r_eff;
   for (GridModeParams* g : {&params->safe, &params->conservative}) {
     g->astar.inflation_radius_m = rover.half_width_m;
-    g->pursuit.max_curvature_per_m = k;
+    g->pursuit.max_curvature_per_m = 1.0 / TurnRadiusAt(rover, g->speed_mps);
   }
   params->map_server.check_radius_m = rover.half_width_m;
 }

@@ -89,9 +89,18 @@ TEST_CASE("The efficient-mode curve respects the minimum turn radius for goals a
 }
 
 TEST_CASE("A straight-ahead waypoint gives a straight efficient path of the right length") {
-  const auto path = rover::nav::CurvePathToWaypoint(MakePose2(0, 0, 0), {20, 0}, {});
-  CHECK(rover::nav::PathLength(path.path_W) == doctest::Approx(20.0).epsilon(1e-9));
-  CHECK(path.max_curvature_per_m < 1e-9);
+  // radii and headings where rounding once turned "dead ahead" into a full circle
+  for (double radius : {2.0, 3.4, 3.3333333333333335, 7.0})
+    for (double yaw : {0.0, 0.3, -2.0}) {
+      rover::nav::CurvePathParams p;
+      p.min_turn_radius_m = radius;
+      const Eigen::Vector2d goal =
+          Eigen::Vector2d(5, 10) + 30.0 * Eigen::Vector2d(std::cos(yaw), std::sin(yaw));
+      const auto path = rover::nav::CurvePathToWaypoint(MakePose2(5, 10, yaw), goal, p);
+      INFO("radius " << radius << " yaw " << yaw);
+      CHECK(rover::nav::PathLength(path.path_W) == doctest::Approx(30.0).epsilon(1e-6));
+      CHECK(path.max_curvature_per_m < 1e-6);
+    }
 }
 
 TEST_CASE("Smoothing an A* path keeps every sample on free cells and near the input") {

@@ -145,7 +145,7 @@ NavParams Params(Mode initial) {
   NavParams p;
   p.manager.initial_mode = initial;
   p.map_server.waypoint_reached_m = 0.5;
-  ApplyRoverLimits({.half_width_m = 0.6, .min_turn_radius_m = 1.5}, &p);
+  ApplyRoverLimits({.half_width_m = 0.6, .min_turn_radius_m = 1.5, .max_yaw_rate_radps = 0.6}, &p);
   return p;
 }
 
