@@ -13,6 +13,7 @@ namespace rover::tools {
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       {"terrain", "build, preview, measure and import terrain scenes", RunTerrain},
+      {"map", "local perception maps (obstacle, elevation, cost) at a pose", RunMap},
       {"bench", "benchmarks: terrain, sim, render, perception, nav, loop", RunBench},
   };
   return commands;

@@ -1,0 +1,342 @@
+// `rover bench perception`: update times of the safe mode's obstacle map (fast path and OctoMap's
+// naive insertPointCloud on the same cloud) and of the conservative mode's elevation map and
+// costmap at the default sensor sizes, on a generated scene; with --table1, the geometric
+// classifier on the paper's twelve Table I presets beside the paper's figures.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "nav/io/json_archive.h"
+#include "perception/elevation_map.h"
+#include "perception/geometric_classifier.h"
+#include "perception/octomap/obstacle_mapper.h"
+#include "perception/traversability_cost.h"
+#include "sim/world.h"
+#include "tools/atomic_file.h"
+#include "tools/benches.h"
+#include "tools/cli.h"
+#include "tools/perception_setup.h"
+#include "tools/scene_loader.h"
+
+namespace rover::tools {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Ms(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+
+struct Timing {
+  double median_ms{0}, mean_ms{0}, max_ms{0};
+  int n{0};
+};
+
+Timing Summarise(std::vector<double> ms) {
+  Timing t;
+  t.n = static_cast<int>(ms.size());
+  if (ms.empty()) return t;
+  for (double m : ms) t.mean_ms += m / ms.size();
+  t.max_ms = *std::max_element(ms.begin(), ms.end());
+  std::sort(ms.begin(), ms.end());
+  t.median_ms = ms[ms.size() / 2];
+  return t;
+}
+
+nlohmann::json ToJson(const Timing& t) {
+  return {{"median_ms", t.median_ms}, {"mean_ms", t.mean_ms}, {"max_ms", t.max_ms}, {"n", t.n}};
+}
+
+void PrintRow(const char* what, const Timing& t, const char* target) {
+  std::printf("  %-44s %9.2f %9.2f %9.2f  %s\n", what, t.median_ms, t.mean_ms, t.max_ms, target);
+}
+
+// the paper's Table I (geometry-based method): avg rock grid number, slope, slope variance,
+// accuracy, per group
+struct PaperRow {
+  const char* scene;
+  double rock_cells, slope_deg, slope_variance, accuracy;
+};
+constexpr PaperRow kPaperTable1[] = {
+    {"flat-1", 0, 0.308, 0.214, 1.0},
+    {"flat-2", 0, 0.346, 0.2, 1.0},
+    {"flat-3", 0, 3.148, 2.466, 1.0},
+    {"flat-4", 0, 6.924, 15.8, 1.0},
+    {"rocky-1", 125, 4.152, 52.512, 0.6},
+    {"rocky-2", 393.8, 3.714, 138.624, 1.0},
+    {"rocky-3", 401, 6.394, 138.244, 1.0},
+    {"rocky-4", 698.8, 7.778, 236.166, 1.0},
+    {"challenging-1", 835.4, 31.702, 276.424, 0.8},
+    {"challenging-2", 344.6, 20.514, 235.796, 0.6},
+    {"challenging-3", 414.2, 29.314, 313.148, 1.0},
+    {"challenging-4", 183.2, 38.942, 268.054, 1.0},
+};
+
+struct Table1Options {
+  int depth_turns{4};
+  bool lidar{true};
+  std::string classifier_path;
+};
+
+nlohmann::json RunTable1(const Table1Options& opt) {
+  const sim::RoverModel model;
+  const perception::GeometricClassifierParams params =
+      LoadGeometricClassifierParams(opt.classifier_path);
+  nlohmann::json rows = nlohmann::json::array();
+  std::printf("\nTable I, geometric classifier (this run | paper):\n");
+  std::printf("  %-14s %-11s %17s %17s %19s %13s\n", "group", "truth", "rock cells", "slope deg",
+              "slope var deg2", "accuracy");
+  int total = 0, correct_total = 0;
+  for (const auto& paper : kPaperTable1) {
+    const sim::TerrainModel terrain = LoadTerrain(paper.scene);
+    std::vector<sim::Pose2Spec> poses = terrain.spec.survey_poses;
+    if (poses.empty()) poses.push_back(terrain.spec.start);
+    double rock = 0, slope = 0, variance = 0;
+    int correct = 0, answered = 0;
+    nlohmann::json per_pose = nlohmann::json::array();
+    std::string truth_name;
+    for (std::size_t k = 0; k < poses.size(); ++k) {
+      const sim::World world(terrain, model, sim::WorldParams{}, poses[k]);
+      const Eigen::Isometry3d X_WR = world.state().X_WR;
+      std::mt19937_64 rng(100 + k);
+      perception::ElevationMap map({});
+      map.MoveTo(X_WR.translation().head<2>());
+      if (opt.lidar)
+        for (const auto& c : ScanAtPose(world, model, X_WR, RangeSensor::kLidar, 1, 1, rng))
+          map.Update(c.points_L, c.X_WL);
+      if (opt.depth_turns > 0)
+        for (const auto& c :
+             ScanAtPose(world, model, X_WR, RangeSensor::kDepth, opt.depth_turns, 1, rng))
+          map.Update(c.points_L, c.X_WL);
+      const auto c =
+          perception::ClassifyGeometric(map.ToGridMap(), X_WR.translation().head<2>(), params);
+      const auto truth = terrain.ClassAt({poses[k].x_m, poses[k].y_m});
+      truth_name = truth ? sim::ToString(*truth) : "none";
+      rock += c.metrics.rock_cells;
+      slope += c.metrics.mean_slope_deg;
+      variance += c.metrics.slope_variance_deg2;
+      std::string answer = "no answer";
+      if (perception::Ok(c.result)) {
+        ++answered;
+        const auto terrain_class = std::get<perception::TerrainAssessment>(c.result).terrain;
+        answer = nav::ToString(terrain_class);
+        correct += truth && static_cast<int>(*truth) == static_cast<int>(terrain_class);
+      }
+      per_pose.push_back({{"pose", {poses[k].x_m, poses[k].y_m, poses[k].yaw_rad}},
+                          {"truth", truth_name},
+                          {"answer", answer},
+                          {"metrics", nav::io::ToJson(c.metrics)}});
+    }
+    const double n = static_cast<double>(poses.size());
+    total += static_cast<int>(poses.size());
+    correct_total += correct;
+    std::printf("  %-14s %-11s %7.1f | %7.1f %7.2f | %7.2f %8.1f | %8.1f %5.0f%% | %3.0f%%\n",
+                paper.scene, truth_name.c_str(), rock / n, paper.rock_cells, slope / n,
+                paper.slope_deg, variance / n, paper.slope_variance, 100.0 * correct / n,
+                100.0 * paper.accuracy);
+    rows.push_back({{"scene", paper.scene},
+                    {"positions", poses.size()},
+                    {"answered", answered},
+                    {"accuracy", correct / n},
+                    {"avg_rock_cells", rock / n},
+                    {"avg_slope_deg", slope / n},
+                    {"avg_slope_variance_deg2", variance / n},
+                    {"paper",
+                     {{"avg_rock_cells", paper.rock_cells},
+                      {"avg_slope_deg", paper.slope_deg},
+                      {"avg_slope_variance_deg2", paper.slope_variance},
+                      {"accuracy", paper.accuracy}}},
+                    {"poses", per_pose}});
+  }
+  std::printf("  overall accuracy %.1f%% (%d of %d); paper (geometry) 91.7%%\n",
+              100.0 * correct_total / std::max(1, total), correct_total, total);
+  return {{"groups", rows},
+          {"overall_accuracy", double(correct_total) / std::max(1, total)},
+          {"classifier", nav::io::ToJson(params)},
+          {"sensors", {{"lidar", opt.lidar}, {"depth_turns", opt.depth_turns}}}};
+}
+
+}  // namespace
+
+int BenchPerception(const std::vector<std::string>& args) {
+  const ParsedArgs a = ParseArgs(args, {{"--scene"},
+                                        {"--repeats"},
+                                        {"--naive-repeats"},
+                                        {"--table1", false},
+                                        {"--table1-only", false},
+                                        {"--table1-depth-turns"},
+                                        {"--classifier"},
+                                        {"--json"}});
+  if (a.help()) {
+    std::printf(
+        "usage: rover bench perception [--scene SCENE] [--repeats R] [--naive-repeats N]\n"
+        "                              [--table1 | --table1-only] [--table1-depth-turns T]\n"
+        "                              [--classifier FILE] [--json FILE]\n\n"
+        "Times, at the rover model's default sensors (lidar 32 x 1024, depth 320 x 240) on SCENE\n"
+        "(default 'rocky', first survey pose or the start):\n"
+        "  obstacle map  Insert (binned keys, clear band) + Extract, on a persistent map, per\n"
+        "                lidar cloud; and OctoMap's naive insertPointCloud (free-space ray "
+        "casting)\n"
+        "                on the same clouds. Targets: <= 30 ms per update, >= 10x faster.\n"
+        "  elevation map fuse one cloud (lidar and depth), window copy + inpainting, costmap.\n"
+        "                Target: <= 10 ms per update.\n"
+        "With --table1 also runs the geometric classifier on the twelve Table I presets "
+        "(flat-1..4,\n"
+        "rocky-1..4, challenging-1..4) at their survey poses, from one lidar scan plus T depth\n"
+        "frames turning in place (default 4), and prints its metrics and accuracy per group "
+        "beside\n"
+        "the paper's. --table1-only skips the timings.\n\n"
+        "example:\n  rover bench perception --repeats 20 --table1 --json perception.json\n");
+    return kExitOk;
+  }
+  const int repeats = a.GetInt("--repeats", 20);
+  const int naive_repeats = a.GetInt("--naive-repeats", 3);
+  if (repeats < 1 || repeats > 10000) throw UsageError("--repeats: must be in [1, 10000]");
+  if (naive_repeats < 1 || naive_repeats > 100)
+    throw UsageError("--naive-repeats: must be in [1, 100]");
+  Table1Options t1;
+  t1.depth_turns = a.GetInt("--table1-depth-turns", 4);
+  if (t1.depth_turns < 0 || t1.depth_turns > 36)
+    throw UsageError("--table1-depth-turns: must be in [0, 36]");
+  t1.classifier_path = a.GetOr("--classifier", "");
+  nlohmann::json out;
+
+  if (!a.Has("--table1-only")) {
+    const std::string scene = a.GetOr("--scene", "rocky");
+    const sim::TerrainModel terrain = LoadTerrain(scene);
+    const sim::Pose2Spec pose =
+        terrain.spec.survey_poses.empty() ? terrain.spec.start : terrain.spec.survey_poses.front();
+    const sim::RoverModel model;
+    const sim::World world(terrain, model, sim::WorldParams{}, pose);
+    const Eigen::Isometry3d X_WR = world.state().X_WR;
+    std::mt19937_64 rng(1);
+    // a handful of distinct clouds (fresh noise each), reused round-robin
+    const auto lidar = ScanAtPose(world, model, X_WR, RangeSensor::kLidar, 1, 5, rng);
+    const auto depth = ScanAtPose(world, model, X_WR, RangeSensor::kDepth, 1, 5, rng);
+    const perception::RoverLimits limits = RoverLimitsFromModel(model);
+    perception::ObstacleMapParams op;
+    op.hazard_height_m = limits.max_step_m;
+    op.hazard_depth_m = limits.max_depth_m;
+    const Eigen::Vector3d p_WR = X_WR.translation();
+
+    // obstacle map: fast path on a persistent mapper
+    std::vector<double> insert_ms, extract_ms, update_ms;
+    perception::ObstacleMapper fast(op);
+    perception::ObstacleInsertStats fast_stats;
+    for (int r = 0; r < repeats; ++r) {
+      const auto& c = lidar[r % lidar.size()];
+      const auto t0 = Clock::now();
+      fast_stats = fast.Insert(c.points_L, c.X_WL);
+      const auto t1c = Clock::now();
+      const nav::GridMap grid = fast.Extract(p_WR);
+      const auto t2 = Clock::now();
+      insert_ms.push_back(Ms(t0, t1c));
+      extract_ms.push_back(Ms(t1c, t2));
+      update_ms.push_back(Ms(t0, t2));
+    }
+    // naive insertPointCloud on the same clouds: first into an empty tree, then persistent
+    std::vector<double> naive_ms, naive_update_ms;
+    perception::ObstacleMapper naive(op);
+    for (int r = 0; r < naive_repeats; ++r) {
+      const auto& c = lidar[r % lidar.size()];
+      const auto t0 = Clock::now();
+      naive.InsertWithRayCasting(c.points_L, c.X_WL);
+      const auto t1c = Clock::now();
+      const nav::GridMap grid = naive.Extract(p_WR);
+      const auto t2 = Clock::now();
+      naive_ms.push_back(Ms(t0, t1c));
+      naive_update_ms.push_back(Ms(t0, t2));
+    }
+
+    // elevation map and costmap
+    perception::ElevationMap emap({});
+    std::vector<double> fuse_lidar_ms, fuse_depth_ms, grid_ms, cost_ms, classify_ms, move_ms;
+    perception::TraversabilityCostParams cp;
+    cp.limits = limits;
+    const perception::GeometricClassifierParams gp =
+        LoadGeometricClassifierParams(t1.classifier_path);
+    for (int r = 0; r < repeats; ++r) {
+      const auto t0 = Clock::now();
+      // a small shift every round (the rover moving 0.2 m), so MoveTo's strip clearing is timed
+      emap.MoveTo(X_WR.translation().head<2>() + Eigen::Vector2d(0.2 * (r % 2), 0.0));
+      const auto t1c = Clock::now();
+      emap.Update(lidar[r % lidar.size()].points_L, lidar[r % lidar.size()].X_WL);
+      const auto t2 = Clock::now();
+      emap.Update(depth[r % depth.size()].points_L, depth[r % depth.size()].X_WL);
+      const auto t3 = Clock::now();
+      const nav::GridMap g = emap.ToGridMap();
+      const auto t4 = Clock::now();
+      const nav::GridMap cost = perception::ComputeTraversabilityCost(g, cp);
+      const auto t5 = Clock::now();
+      const auto cls = perception::ClassifyGeometric(g, X_WR.translation().head<2>(), gp);
+      const auto t6 = Clock::now();
+      move_ms.push_back(Ms(t0, t1c));
+      fuse_lidar_ms.push_back(Ms(t1c, t2));
+      fuse_depth_ms.push_back(Ms(t2, t3));
+      grid_ms.push_back(Ms(t3, t4));
+      cost_ms.push_back(Ms(t4, t5));
+      classify_ms.push_back(Ms(t5, t6));
+    }
+
+    const Timing upd = Summarise(update_ms), naive_t = Summarise(naive_ms);
+    const Timing ins = Summarise(insert_ms);
+    std::vector<double> elev_update_ms;
+    for (int r = 0; r < repeats; ++r)
+      elev_update_ms.push_back(move_ms[r] + fuse_depth_ms[r] + grid_ms[r]);
+    const Timing elev = Summarise(elev_update_ms);
+    std::printf(
+        "rover bench perception: scene %s at (%.1f, %.1f); lidar %d returns of %d rays, "
+        "depth %d returns of %d rays\n",
+        scene.c_str(), pose.x_m, pose.y_m, static_cast<int>(lidar[0].points_L.size()),
+        lidar[0].rays, static_cast<int>(depth[0].points_L.size()), depth[0].rays);
+    std::printf("  %-44s %9s %9s %9s\n", "step", "median ms", "mean ms", "max ms");
+    PrintRow("obstacle: Insert (lidar cloud)", ins, "");
+    PrintRow("obstacle: Extract (20 m grid at 0.5 m)", Summarise(extract_ms), "");
+    PrintRow("obstacle: update = Insert + Extract", upd, "target <= 30 ms");
+    PrintRow("obstacle: naive insertPointCloud", naive_t, "");
+    PrintRow("obstacle: naive insertPointCloud + Extract", Summarise(naive_update_ms), "");
+    PrintRow("elevation: MoveTo (0.2 m shift)", Summarise(move_ms), "");
+    PrintRow("elevation: fuse lidar cloud", Summarise(fuse_lidar_ms), "");
+    PrintRow("elevation: fuse depth cloud", Summarise(fuse_depth_ms), "");
+    PrintRow("elevation: ToGridMap + inpainting (200x200)", Summarise(grid_ms), "");
+    PrintRow("elevation: update = MoveTo + fuse depth + ToGridMap", elev, "target <= 10 ms");
+    PrintRow("costmap: slope, step, roughness, cost", Summarise(cost_ms), "");
+    PrintRow("geometric classifier", Summarise(classify_ms), "");
+    const double speedup_insert = naive_t.median_ms / std::max(1e-9, ins.median_ms);
+    const double speedup_update =
+        Summarise(naive_update_ms).median_ms / std::max(1e-9, upd.median_ms);
+    std::printf(
+        "  naive / fast: %.1fx on the insert, %.1fx on the whole update (target >= 10x); "
+        "fast tree %zu leaves, naive tree %zu leaves\n",
+        speedup_insert, speedup_update, fast.num_leaves(), naive.num_leaves());
+    out["scene"] = scene;
+    out["lidar_returns"] = lidar[0].points_L.size();
+    out["depth_returns"] = depth[0].points_L.size();
+    out["obstacle"] = {{"insert", ToJson(ins)},
+                       {"extract", ToJson(Summarise(extract_ms))},
+                       {"update", ToJson(upd)},
+                       {"naive_insert", ToJson(naive_t)},
+                       {"naive_update", ToJson(Summarise(naive_update_ms))},
+                       {"speedup_insert", speedup_insert},
+                       {"speedup_update", speedup_update},
+                       {"voxels_hit", fast_stats.voxels_hit},
+                       {"voxels_cleared", fast_stats.voxels_cleared}};
+    out["elevation"] = {{"move", ToJson(Summarise(move_ms))},
+                        {"fuse_lidar", ToJson(Summarise(fuse_lidar_ms))},
+                        {"fuse_depth", ToJson(Summarise(fuse_depth_ms))},
+                        {"to_grid", ToJson(Summarise(grid_ms))},
+                        {"update", ToJson(elev)},
+                        {"cost", ToJson(Summarise(cost_ms))},
+                        {"classify", ToJson(Summarise(classify_ms))}};
+  }
+  if (a.Has("--table1") || a.Has("--table1-only")) out["table1"] = RunTable1(t1);
+  if (const auto path = a.Get("--json")) WriteFileAtomic(*path, out.dump(2) + "\n");
+  return kExitOk;
+}
+
+}  // namespace rover::tools

@@ -1,0 +1,47 @@
+#pragma once
+/// Wiring of perception to the simulation and the assets (tools/ is the only place that sees
+/// both): rover limits from the rover model, sensor clouds as perception's plain points, and the
+/// geometric classifier's thresholds from assets/perception/geometric_classifier.json.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "perception/geometric_classifier.h"
+#include "perception/rover_limits.h"
+#include "sim/point_cloud.h"
+#include "sim/rover_model.h"
+#include "sim/world.h"
+
+namespace rover::tools {
+
+/// The perception limits of a rover model: max slope = the safety monitor's roll/pitch limit
+/// (the smaller), max step = the suspension's climbable step, max depth = the wheel radius (a
+/// wheel that drops deeper than its radius meets the far edge as a step), footprint = the
+/// overall envelope.
+perception::RoverLimits RoverLimitsFromModel(const sim::RoverModel& model);
+
+/// The returns of a cloud (hit[i] == 1) in the sensor frame; misses are dropped.
+std::vector<Eigen::Vector3f> HitPoints(const sim::PointCloud& cloud);
+
+/// One sensor cloud: its returns in the sensor frame and the sensor pose.
+struct SensorCloud {
+  std::vector<Eigen::Vector3f> points_L;
+  Eigen::Isometry3d X_WL{Eigen::Isometry3d::Identity()};
+  int rays{0};
+};
+
+enum class RangeSensor { kLidar, kDepth };
+
+/// Clouds of `sensor` from the rover pose X_WR as the rover turns in place through `turns`
+/// headings evenly spread over 360° (turns = 1: the pose itself), `scans` clouds per heading.
+std::vector<SensorCloud> ScanAtPose(const sim::World& world, const sim::RoverModel& model,
+                                    const Eigen::Isometry3d& X_WR, RangeSensor sensor, int turns,
+                                    int scans, std::mt19937_64& rng);
+
+/// assets/perception/geometric_classifier.json (or `path` when not empty), unknown keys rejected.
+/// @throws std::invalid_argument / std::runtime_error "file: field: what is wrong".
+perception::GeometricClassifierParams LoadGeometricClassifierParams(const std::string& path = "");
+
+}  // namespace rover::tools
