@@ -95,6 +95,7 @@ struct RenderSettings {
   double lod_max_error_px{0.6};  ///< coarsest terrain level whose height error projects below this
   double rock_min_size_px{1.5};  ///< rocks smaller than this on screen are not drawn, 0..100
   double max_scene_memory_mb{3072.0};  ///< refuse scenes whose GPU data exceed this, 16..65536
+  bool warm_up{true};  ///< render the warm-up frames in MakeRenderer (off only to measure why)
 
   template <class A>
   void Serialize(A* a) {
@@ -115,6 +116,7 @@ struct RenderSettings {
     a->Visit("lod_max_error_px", &lod_max_error_px);
     a->Visit("rock_min_size_px", &rock_min_size_px);
     a->Visit("max_scene_memory_mb", &max_scene_memory_mb);
+    a->Visit("warm_up", &warm_up);
   }
   /// @throws std::invalid_argument naming the field.
   void Validate() const;

@@ -293,6 +293,7 @@ OsmesaRenderer::OsmesaRenderer(const TerrainModel& terrain, const RenderSettings
 
   // warm-up: llvmpipe renders the first frame size after context creation 2–3× slower until one
   // size switch; two tiny frames of different sizes take that cost here, not in the first Render
+  if (!settings_.warm_up) return;
   const auto t_warm = Clock::now();
   CameraSpec warm;
   warm.width_px = 64, warm.height_px = 48;

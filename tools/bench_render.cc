@@ -1,0 +1,146 @@
+// `rover bench render`: camera frame time on a scene (default: the mixed scene, 640×480, shadows
+// on), with context creation, scene upload and warm-up reported apart from the frames.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "sim/render/camera.h"
+#include "sim/render/camera_poses.h"
+#include "tools/atomic_file.h"
+#include "tools/benches.h"
+#include "tools/cli.h"
+#include "tools/scene_loader.h"
+
+namespace rover::tools {
+
+namespace {
+
+struct FrameFigures {
+  double mean_ms{0}, median_ms{0}, max_ms{0}, first_ms{0};
+  double triangles{0}, shadow_triangles{0}, tiles{0}, rocks{0};
+};
+
+FrameFigures Measure(sim::Renderer& renderer, const std::vector<Eigen::Isometry3d>& poses,
+                     const sim::CameraSpec& camera, int rounds) {
+  std::vector<double> ms;
+  FrameFigures f;
+  for (int r = 0; r < rounds; ++r)
+    for (const auto& X_WC : poses) {
+      renderer.Render(X_WC, camera);
+      const auto& s = renderer.last_stats();
+      ms.push_back(s.cpu_s * 1e3);
+      f.triangles += static_cast<double>(s.triangles);
+      f.shadow_triangles += static_cast<double>(s.shadow_triangles);
+      f.tiles += s.terrain_tiles;
+      f.rocks += s.rocks;
+    }
+  const double n = static_cast<double>(ms.size());
+  f.first_ms = ms.front();
+  f.triangles /= n, f.shadow_triangles /= n, f.tiles /= n, f.rocks /= n;
+  for (double m : ms) f.mean_ms += m / n;
+  f.max_ms = *std::max_element(ms.begin(), ms.end());
+  std::sort(ms.begin(), ms.end());
+  f.median_ms = ms[ms.size() / 2];
+  return f;
+}
+
+nlohmann::json ToJson(const FrameFigures& f) {
+  return {{"mean_ms", f.mean_ms},     {"median_ms", f.median_ms},
+          {"max_ms", f.max_ms},       {"first_ms", f.first_ms},
+          {"triangles", f.triangles}, {"shadow_triangles", f.shadow_triangles},
+          {"tiles", f.tiles},         {"rocks", f.rocks}};
+}
+
+}  // namespace
+
+int BenchRender(const std::vector<std::string>& args) {
+  const ParsedArgs a = ParseArgs(
+      args, {{"--scene"}, {"--poses"}, {"--rounds"}, {"--width"}, {"--height"}, {"--json"}});
+  if (a.help()) {
+    std::printf(
+        "usage: rover bench render [--scene SCENE] [--poses N] [--rounds R] [--width W]\n"
+        "                          [--height H] [--json FILE]\n\n"
+        "Times the OSMesa camera: context creation, scene upload and warm-up once, then R rounds\n"
+        "of N frames along the scene's route (mast camera, 20° down, 70° FOV) with shadows on\n"
+        "and off. Also measures Mesa's first-frame-size slowdown with the warm-up switched off.\n"
+        "Target: <= 50 ms per 640×480 frame with shadows on the mixed scene.\n\n"
+        "example:\n  rover bench render --scene mixed --poses 20 --rounds 2\n");
+    return kExitOk;
+  }
+  const std::string scene = a.GetOr("--scene", "mixed");
+  const int n = a.GetInt("--poses", 20), rounds = a.GetInt("--rounds", 2);
+  if (n < 1 || n > 1000) throw UsageError("--poses: must be in [1, 1000]");
+  if (rounds < 1 || rounds > 100) throw UsageError("--rounds: must be in [1, 100]");
+  sim::CameraSpec camera;
+  camera.width_px = a.GetInt("--width", 640);
+  camera.height_px = a.GetInt("--height", 480);
+  camera.horizontal_fov_rad = 70.0 * std::numbers::pi / 180.0;
+  camera.Validate();
+
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  const sim::TerrainModel terrain = LoadTerrain(scene);
+  const double load_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  std::vector<Eigen::Isometry3d> poses;
+  for (const auto& p : sim::PosesAlongRoute(terrain.spec, n))
+    poses.push_back(sim::MastCameraPose(terrain, p.x_m, p.y_m, p.yaw_rad, 1.85,
+                                        20.0 * std::numbers::pi / 180.0));
+
+  std::printf("scene %s: %d×%d cells at %.3g m, %zu rocks (loaded in %.2f s)\n",
+              terrain.spec.name.c_str(), terrain.grid.size_x, terrain.grid.size_y,
+              terrain.grid.resolution_m, terrain.rocks.size(), load_s);
+  nlohmann::json out = {{"scene", terrain.spec.name},
+                        {"width_px", camera.width_px},
+                        {"height_px", camera.height_px},
+                        {"poses", n},
+                        {"rounds", rounds}};
+
+  // the renderer as every command makes it: setup costs, then frames with shadows on and off
+  sim::RenderSettings settings;
+  auto renderer = sim::MakeRenderer(terrain, settings);
+  const auto& ss = renderer->scene_stats();
+  std::printf(
+      "  setup: context %.1f ms, upload %.1f ms (%.0f MB, %d tiles, %d rocks, %lld rock "
+      "triangles), warm-up %.1f ms\n",
+      ss.context_s * 1e3, ss.upload_s * 1e3, ss.memory_mb, ss.tiles, ss.rocks,
+      static_cast<long long>(ss.rock_triangles), ss.warmup_s * 1e3);
+  out["setup"] = {{"context_ms", ss.context_s * 1e3},
+                  {"upload_ms", ss.upload_s * 1e3},
+                  {"warmup_ms", ss.warmup_s * 1e3},
+                  {"memory_mb", ss.memory_mb},
+                  {"tiles", ss.tiles},
+                  {"rocks", ss.rocks},
+                  {"rock_triangles", ss.rock_triangles}};
+  const FrameFigures on = Measure(*renderer, poses, camera, rounds);
+  settings.shadows = false;
+  auto no_shadow = sim::MakeRenderer(terrain, settings);
+  const FrameFigures off = Measure(*no_shadow, poses, camera, rounds);
+
+  // Mesa's first-size effect: a renderer without warm-up, the same frames
+  settings.shadows = true;
+  settings.warm_up = false;
+  auto cold = sim::MakeRenderer(terrain, settings);
+  const FrameFigures cold_figures = Measure(*cold, poses, camera, 1);
+
+  std::printf("\n  %-26s %8s %8s %8s %8s %10s %10s %6s %6s\n", "frames", "mean ms", "median", "max",
+              "first", "triangles", "shadow tri", "tiles", "rocks");
+  auto row = [](const char* name, const FrameFigures& f) {
+    std::printf("  %-26s %8.1f %8.1f %8.1f %8.1f %10.0f %10.0f %6.0f %6.0f\n", name, f.mean_ms,
+                f.median_ms, f.max_ms, f.first_ms, f.triangles, f.shadow_triangles, f.tiles,
+                f.rocks);
+  };
+  row("shadows on (target <= 50)", on);
+  row("shadows off", off);
+  row("shadows on, no warm-up", cold_figures);
+  out["shadows_on"] = ToJson(on);
+  out["shadows_off"] = ToJson(off);
+  out["no_warmup"] = ToJson(cold_figures);
+  if (const auto path = a.Get("--json")) WriteFileAtomic(*path, out.dump(2) + "\n");
+  return kExitOk;
+}
+
+}  // namespace rover::tools
