@@ -26,6 +26,19 @@ void WriteJson(const fs::path& path, const json& j) {
   WriteFileAtomic(path.string(), j.dump(1) + "\n");
 }
 
+json Millimetres(const Eigen::Vector2d& v) {
+  return json::array({std::lround(v.x() * 1000.0), std::lround(v.y() * 1000.0)});
+}
+json Millimetres(const Eigen::Vector3d& v) {
+  return json::array(
+      {std::lround(v.x() * 1000.0), std::lround(v.y() * 1000.0), std::lround(v.z() * 1000.0)});
+}
+
+// compact: rocks.json is the one large file
+void WriteCompactJson(const fs::path& path, const json& j) {
+  WriteFileAtomic(path.string(), j.dump() + "\n");
+}
+
 json ReadJson(const fs::path& path) { return nav::io::ParseJsonFile(path.string()); }
 
 // raster row iy (north grows with iy) ↔ image row (north on top)
@@ -74,9 +87,11 @@ void WriteTerrainFiles(const sim::TerrainModel& t, const fs::path& dir) {
 
   json rocks = json::array();
   for (const auto& r : t.rocks) {
+    // vertices as integer millimetres: the generator rounds them to 1 mm, and a scene holds
+    // tens of thousands of rocks
     json hull = json::array(), foot = json::array();
-    for (const auto& v : r.hull_R) hull.push_back(Vec(v));
-    for (const auto& v : r.footprint_R) foot.push_back(Vec(v));
+    for (const auto& v : r.hull_R) hull.push_back(Millimetres(v));
+    for (const auto& v : r.footprint_R) foot.push_back(Millimetres(v));
     rocks.push_back({{"id", r.id},
                      {"center_m", Vec(r.center_W)},
                      {"diameter_m", r.diameter_m},
@@ -85,13 +100,14 @@ void WriteTerrainFiles(const sim::TerrainModel& t, const fs::path& dir) {
                      {"yaw_rad", r.yaw_rad},
                      {"footprint_area_m2", r.footprint_area_m2},
                      {"zone", r.zone},
-                     {"hull_m", hull},
-                     {"footprint_m", foot}});
+                     {"hull_mm", hull},
+                     {"footprint_mm", foot}});
   }
-  WriteJson(dir / "rocks.json", {{"frame",
-                                  "hull_m and footprint_m are in the rock frame: origin "
-                                  "center_m, z up, rotated by yaw_rad about z"},
-                                 {"rocks", rocks}});
+  WriteCompactJson(dir / "rocks.json",
+                   {{"frame",
+                     "hull_mm and footprint_mm are in millimetres in the rock frame: origin "
+                     "center_m, z up, rotated by yaw_rad about z"},
+                    {"rocks", rocks}});
 
   json craters = json::array(), pits = json::array(), cracks = json::array();
   for (const auto& c : t.craters)
@@ -176,8 +192,8 @@ sim::TerrainModel ReadTerrainFiles(const fs::path& dir) {
       rock.yaw_rad = r.at("yaw_rad").get<double>();
       rock.footprint_area_m2 = r.at("footprint_area_m2").get<double>();
       rock.zone = r.at("zone").get<int>();
-      for (const auto& v : r.at("hull_m")) rock.hull_R.push_back(Vec3(v));
-      for (const auto& v : r.at("footprint_m")) rock.footprint_R.push_back(Vec2(v));
+      for (const auto& v : r.at("hull_mm")) rock.hull_R.push_back(Vec3(v) / 1000.0);
+      for (const auto& v : r.at("footprint_mm")) rock.footprint_R.push_back(Vec2(v) / 1000.0);
       t.rocks.push_back(std::move(rock));
     }
   } catch (const json::exception& e) {

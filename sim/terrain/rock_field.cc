@@ -14,6 +14,9 @@ namespace {
 constexpr int kCdfBins = 4096;
 
 double Round4(double v) { return std::round(v * 1e4) / 1e4; }
+// hull vertices are kept to the millimetre (rocks.json stores them as integer millimetres)
+double Round3(double v) { return std::round(v * 1e3) / 1e3; }
+constexpr double kSmallRockDiameterM = 0.5;
 
 // 2-D cross product of (a - o) and (b - o)
 double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
@@ -129,24 +132,32 @@ Rock MakeRockShape(double diameter_m, const RockSpec& spec, std::mt19937_64& rng
       const Eigen::Vector2d xy =
           Eigen::Vector2d(ax * r * std::cos(theta), ay * r * std::sin(theta)) +
           shift_fraction * summit;
-      rock.hull_R.emplace_back(Round4(xy.x()), Round4(xy.y()), Round4(z));
+      rock.hull_R.emplace_back(Round3(xy.x()), Round3(xy.y()), Round3(z));
     }
   };
   const double a0 = UniformIn(rng, 0.0, 2.0 * M_PI);
-  ring(8, 0.0, 1.0, 0.0, a0);                     // ground ring: the footprint
-  ring(7, 0.45 * visible, 0.9, 0.45, a0 + 0.4);   // shoulders
-  ring(5, 0.82 * visible, 0.55, 0.82, a0 + 0.9);  // upper flank
-  rock.hull_R.emplace_back(Round4(summit.x()), Round4(summit.y()), Round4(visible));  // summit
-  ring(5, -0.5 * buried, 0.85, 0.0, a0 + 0.2);                                        // buried part
-  rock.hull_R.emplace_back(0.0, 0.0, Round4(-buried));
+  // small rocks get a coarser hull: they matter to the eye and to wheels, not in detail, and a
+  // scene holds tens of thousands of them
+  const bool small = diameter_m < kSmallRockDiameterM;
+  const int ground_n = small ? 6 : 8;
+  ring(ground_n, 0.0, 1.0, 0.0, a0);  // ground ring: the footprint
+  if (small) {
+    ring(5, 0.55 * visible, 0.75, 0.55, a0 + 0.5);  // flank
+  } else {
+    ring(7, 0.45 * visible, 0.9, 0.45, a0 + 0.4);   // shoulders
+    ring(5, 0.82 * visible, 0.55, 0.82, a0 + 0.9);  // upper flank
+  }
+  rock.hull_R.emplace_back(Round3(summit.x()), Round3(summit.y()), Round3(visible));  // summit
+  if (!small) ring(5, -0.5 * buried, 0.85, 0.0, a0 + 0.2);                            // buried part
+  rock.hull_R.emplace_back(0.0, 0.0, Round3(-buried));
 
   std::vector<Eigen::Vector2d> ground;
-  for (int i = 0; i < 8; ++i) ground.emplace_back(rock.hull_R[i].x(), rock.hull_R[i].y());
+  for (int i = 0; i < ground_n; ++i) ground.emplace_back(rock.hull_R[i].x(), rock.hull_R[i].y());
   rock.footprint_R = ConvexHull2(ground);
   rock.footprint_area_m2 = PolygonArea(rock.footprint_R);
   rock.diameter_m = Round4(diameter_m);
-  rock.height_m = Round4(visible);
-  rock.buried_m = Round4(buried);
+  rock.height_m = Round3(visible);
+  rock.buried_m = Round3(buried);
   rock.yaw_rad = Round4(UniformIn(rng, -M_PI, M_PI));
   return rock;
 }

@@ -37,8 +37,9 @@ class RockSizeSampler {
 
 /// A rock's shape in its own frame: a ground ring (the footprint, mean diameter `diameter_m`),
 /// rings above it narrowing to a rounded top at the visible height, and a buried part below.
-/// Irregularity perturbs the outline with low harmonics and jitters each vertex. Vertices are
-/// rounded to 0.1 mm so that a rock read back from rocks.json is the same rock.
+/// Irregularity perturbs the outline with low harmonics and jitters each vertex. Rocks under
+/// 0.5 m get a 13-vertex hull, larger ones 27. Vertices are rounded to 1 mm so that a rock read
+/// back from rocks.json (integer millimetres) is the same rock.
 Rock MakeRockShape(double diameter_m, const RockSpec& spec, std::mt19937_64& rng);
 
 /// Placement of rocks in one region until their footprints cover `target_area_m2`.
