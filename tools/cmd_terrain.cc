@@ -56,6 +56,9 @@ struct TerrainSubcommand {
 const std::vector<TerrainSubcommand>& TerrainSubcommands() {
   static const std::vector<TerrainSubcommand> subs = {
       {"build", RunTerrainBuild},
+      {"preview", RunTerrainPreview},
+      {"stats", RunTerrainStats},
+      {"import", RunTerrainImport},
   };
   return subs;
 }

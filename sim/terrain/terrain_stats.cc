@@ -311,6 +311,11 @@ TerrainStats MeasureTerrain(const TerrainModel& terrain) {
   stats.overall.name = "overall";
   stats.overall.zone = -2;
   stats.overall.ground_class = num_zones > 0 ? "mixed" : ToString(spec.ground_class);
+  if (num_zones == 0) {
+    // without zones the whole scene is the background and asked for the same
+    stats.overall.requested_rock_coverage = stats.background.requested_rock_coverage;
+    stats.overall.requested_height_variation_m = stats.background.requested_height_variation_m;
+  }
   return stats;
 }
 

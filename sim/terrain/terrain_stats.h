@@ -68,7 +68,7 @@ struct RegionStats {
   int crater_count{0};        ///< by centre
   int pit_count{0};           ///< by centre
   int crack_count{0};         ///< by the midpoint of the crack's polyline
-  /// What the spec asked for, for comparison (null for overall).
+  /// What the spec asked for, for comparison (null for overall when the scene has zones).
   std::optional<double> requested_rock_coverage;
   std::optional<double> requested_height_variation_m;
 
