@@ -1,0 +1,131 @@
+#pragma once
+/// The record of one closed-loop run (`rover traverse`), as its run directory holds it:
+///   metrics.json        RunMetrics below (written LAST: its presence marks a complete run)
+///   config.json         the fully resolved configuration (scene, rover, nav, perception, runner)
+///   trajectory.csv      one row per control tick, columns kTrajectoryColumns
+///   events.jsonl        one JSON object per line: {"t_s", "kind", ...} with kind one of
+///                       mode_switch, replan, classification, hazard, waypoint, outcome
+///   map.png             global costmap with the path coloured by mode, hazards, waypoints
+///   frames/             with --save-frames: camera images and their classifications
+/// A run directory is staged and renamed into place, so a killed run leaves no directory that
+/// looks complete.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace rover::tools {
+
+/// Time, distance and energy spent in one navigation mode.
+struct ModeSplit {
+  double time_s{0.0};
+  double distance_m{0.0};
+  double energy_wh{0.0};
+
+  template <class A>
+  void Serialize(A* a) {
+    a->Visit("time_s", &time_s);
+    a->Visit("distance_m", &distance_m);
+    a->Visit("energy_wh", &energy_wh);
+  }
+};
+
+/// Distance driven in one mode on ground of each true class (the exposure: efficient mode on
+/// rocky ground is a risk even without a hit).
+struct ClassExposure {
+  double flat_m{0.0};
+  double rocky_m{0.0};
+  double challenging_m{0.0};
+
+  template <class A>
+  void Serialize(A* a) {
+    a->Visit("flat_m", &flat_m);
+    a->Visit("rocky_m", &rocky_m);
+    a->Visit("challenging_m", &challenging_m);
+  }
+};
+
+struct RunMetrics {
+  // what was run
+  std::string scene;                 ///< preset name or path as given
+  std::string mode;                  ///< efficient | safe | conservative | multi
+  std::string classifier;            ///< image | vlm | geometric | oracle | none (single mode)
+  std::uint64_t seed{0};
+  // outcome
+  bool success{false};
+  std::string outcome;               ///< success | hazard | stuck | no_path | timeout | blowup
+  std::string failure_reason;        ///< human-readable; empty on success
+  // totals (true pose)
+  double time_s{0.0};                ///< simulated time to the end of the run
+  double distance_m{0.0};            ///< path length driven (true pose)
+  double energy_wh{0.0};
+  double route_length_m{0.0};        ///< start → waypoints → goal, straight segments
+  double final_goal_distance_m{0.0};
+  // split by the mode that was driving
+  ModeSplit efficient;
+  ModeSplit safe;
+  ModeSplit conservative;
+  ClassExposure efficient_exposure;
+  ClassExposure safe_exposure;
+  ClassExposure conservative_exposure;
+  // navigation
+  int replans{0};
+  int mode_switches{0};
+  int hazards{0};                    ///< hazard events of every kind
+  int rock_strikes{0};
+  double min_rock_clearance_m{0.0};  ///< closest approach of the rover footprint to a rock (true)
+  // classification
+  int classifier_calls{0};
+  int classifier_failures{0};
+  double classifier_latency_mean_s{0.0};  ///< applied latency (simulated)
+  double classifier_latency_max_s{0.0};
+  int classifications_scored{0};     ///< classifications with an oracle answer to compare with
+  int classifications_correct{0};
+  // cost of the run on this machine
+  double wall_time_s{0.0};
+  double real_time_factor{0.0};      ///< simulated time / wall time
+
+  template <class A>
+  void Serialize(A* a) {
+    a->Visit("scene", &scene);
+    a->Visit("mode", &mode);
+    a->Visit("classifier", &classifier);
+    a->Visit("seed", &seed);
+    a->Visit("success", &success);
+    a->Visit("outcome", &outcome);
+    a->Visit("failure_reason", &failure_reason);
+    a->Visit("time_s", &time_s);
+    a->Visit("distance_m", &distance_m);
+    a->Visit("energy_wh", &energy_wh);
+    a->Visit("route_length_m", &route_length_m);
+    a->Visit("final_goal_distance_m", &final_goal_distance_m);
+    a->Visit("efficient", &efficient);
+    a->Visit("safe", &safe);
+    a->Visit("conservative", &conservative);
+    a->Visit("efficient_exposure", &efficient_exposure);
+    a->Visit("safe_exposure", &safe_exposure);
+    a->Visit("conservative_exposure", &conservative_exposure);
+    a->Visit("replans", &replans);
+    a->Visit("mode_switches", &mode_switches);
+    a->Visit("hazards", &hazards);
+    a->Visit("rock_strikes", &rock_strikes);
+    a->Visit("min_rock_clearance_m", &min_rock_clearance_m);
+    a->Visit("classifier_calls", &classifier_calls);
+    a->Visit("classifier_failures", &classifier_failures);
+    a->Visit("classifier_latency_mean_s", &classifier_latency_mean_s);
+    a->Visit("classifier_latency_max_s", &classifier_latency_max_s);
+    a->Visit("classifications_scored", &classifications_scored);
+    a->Visit("classifications_correct", &classifications_correct);
+    a->Visit("wall_time_s", &wall_time_s);
+    a->Visit("real_time_factor", &real_time_factor);
+  }
+};
+
+/// trajectory.csv columns, in order (header row = these names).
+inline constexpr std::array<const char*, 19> kTrajectoryColumns{
+    "t_s",       "x_m",         "y_m",         "z_m",          "yaw_rad",
+    "roll_rad",  "pitch_rad",   "est_x_m",     "est_y_m",      "est_yaw_rad",
+    "speed_mps", "cmd_v_mps",   "cmd_w_radps", "mode",         "class",
+    "true_class", "power_w",    "energy_wh",   "goal_distance_m"};
+
+}  // namespace rover::tools
