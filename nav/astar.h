@@ -110,8 +110,9 @@ struct AStarResult {
 class AStarPlanner {
  public:
   /// Plans from start_W to goal_W on `layer` of `map` (OccupancyGrid costs). A goal off the map is
-  /// projected: the path ends on the border cell minimising cost-so-far + (smallest factor ×
-  /// straight-line distance to the goal).
+  /// projected: the path ends on the reachable border cell minimising cost-so-far + (largest
+  /// factor on the grid × straight-line distance to the goal) — the remainder priced
+  /// pessimistically, so the path heads for the border nearest the goal.
   /// @pre params.Validate() passes (demanded through a cheap check); map has `layer`.
   AStarResult Plan(const GridMap& map, const std::string& layer, const Eigen::Vector2d& start_W,
                    const Eigen::Vector2d& goal_W, const AStarParams& params);

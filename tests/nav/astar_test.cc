@@ -254,6 +254,14 @@ TEST_CASE("A* projects a goal off the map to the best reachable border cell") {
   REQUIRE(s.status == PlanStatus::kFound);
   CHECK(s.goal_cell == Eigen::Vector2i(19, 10));
   CHECK(s.cost == doctest::Approx(17.0));
+  // on a costly grid the path still heads for the border facing the goal, not the nearest one
+  GridMap costly({0, 0}, 1.0, 40, 20);
+  costly.AddLayer("cost", 30.0f);
+  AStarParams w;
+  w.cost_weight = 3.0;
+  const auto c = rover::nav::PlanAStar(costly, "cost", {3.5, 10.5}, {200.0, 10.5}, w);
+  REQUIRE(c.status == PlanStatus::kFound);
+  CHECK(c.goal_cell.x() == 39);
   // a border entirely lethal is a status, not a crash
   GridMap closed({0, 0}, 1.0, 5, 5);
   closed.AddLayer("cost", 100.0f);
