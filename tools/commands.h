@@ -18,6 +18,7 @@ struct Command {
 
 int RunTerrain(const std::vector<std::string>& args);  // tools/cmd_terrain.cc
 int RunBench(const std::vector<std::string>& args);    // tools/cmd_bench.cc
+int RunRender(const std::vector<std::string>& args);   // tools/cmd_render.cc
 int RunMap(const std::vector<std::string>& args);      // tools/cmd_map.cc
 
 /// Every subcommand, in the order `rover --help` lists them (defined in main.cc).

@@ -14,6 +14,7 @@ const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       {"terrain", "build, preview, measure and import terrain scenes", RunTerrain},
       {"map", "local perception maps (obstacle, elevation, cost) at a pose", RunMap},
+      {"render", "camera images of a scene from a pose or along its route", RunRender},
       {"bench", "benchmarks: terrain, sim, render, perception, nav, loop", RunBench},
   };
   return commands;
