@@ -13,6 +13,8 @@ namespace rover::tools {
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       {"terrain", "build, preview, measure and import terrain scenes", RunTerrain},
+      {"drive", "open-loop drive of the simulated rover: trajectory, hazards, energy", RunDrive},
+      {"scan", "one lidar or depth-camera scan at a pose, as a PLY point cloud", RunScan},
       {"map", "local perception maps (obstacle, elevation, cost) at a pose", RunMap},
       {"render", "camera images of a scene from a pose or along its route", RunRender},
       {"bench", "benchmarks: terrain, sim, render, perception, nav, loop", RunBench},
