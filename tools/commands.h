@@ -22,6 +22,8 @@ int RunDrive(const std::vector<std::string>& args);    // tools/cmd_drive.cc
 int RunScan(const std::vector<std::string>& args);     // tools/cmd_scan.cc
 int RunRender(const std::vector<std::string>& args);   // tools/cmd_render.cc
 int RunMap(const std::vector<std::string>& args);      // tools/cmd_map.cc
+int RunClassify(const std::vector<std::string>& args);  // tools/cmd_classify.cc
+int RunClassifier(const std::vector<std::string>& args);  // tools/cmd_classifier.cc
 
 /// Every subcommand, in the order `rover --help` lists them (defined in main.cc).
 const std::vector<Command>& Commands();

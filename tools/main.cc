@@ -16,6 +16,8 @@ const std::vector<Command>& Commands() {
       {"drive", "open-loop drive of the simulated rover: trajectory, hazards, energy", RunDrive},
       {"scan", "one lidar or depth-camera scan at a pose, as a PLY point cloud", RunScan},
       {"map", "local perception maps (obstacle, elevation, cost) at a pose", RunMap},
+      {"classify", "terrain class of a camera view or image; the paper's Table I", RunClassify},
+      {"classifier", "train and evaluate the onboard image classifier", RunClassifier},
       {"render", "camera images of a scene from a pose or along its route", RunRender},
       {"bench", "benchmarks: terrain, sim, render, perception, nav, loop", RunBench},
   };

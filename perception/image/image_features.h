@@ -1,0 +1,34 @@
+#pragma once
+/// Features of an RGB terrain image for the onboard classifier: colour, brightness, gradient,
+/// texture (uniform LBP) and shadow statistics per image region, plus a brightness row profile.
+///
+/// The image is centre-cropped to 4:3 and shrunk to 320 × 240 first, so that any camera (the
+/// rover's 640 × 480 renders, a 1024 × 1024 Navcam frame) gives the same feature layout. Regions:
+/// a grid of kFeatureRows × kFeatureCols cells; the rows follow the perspective (the bottom rows
+/// are the near ground, the top rows the far ground and the sky).
+///
+/// LBP: Ojala, Pietikäinen & Mäenpää, "Multiresolution gray-scale and rotation invariant texture
+/// classification with local binary patterns", IEEE TPAMI 24(7), 2002 (riu2, P = 8, R = 1).
+#include <vector>
+
+#include "perception/image/rgb_image.h"
+
+namespace rover::perception {
+
+inline constexpr int kFeatureRows = 6;
+inline constexpr int kFeatureCols = 3;
+inline constexpr int kFeatureWidth = 320;
+inline constexpr int kFeatureHeight = 240;
+/// Smallest image the features accept (each side).
+inline constexpr int kMinImageSide = 64;
+
+/// Number of features ExtractImageFeatures returns.
+int ImageFeatureCount();
+/// Feature version written into a model file; a model with another version is rejected.
+inline constexpr int kImageFeatureVersion = 1;
+
+/// The feature vector of one image.
+/// @throws std::invalid_argument for an invalid image or one smaller than kMinImageSide.
+std::vector<float> ExtractImageFeatures(const RgbImage& image);
+
+}  // namespace rover::perception

@@ -1,0 +1,444 @@
+// `rover classifier train|eval`: the onboard image classifier's training from rendered scenes
+// labelled by the oracle, and its evaluation on held-out scenes and the Table I presets.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "nav/io/json_archive.h"
+#include "nav/validate.h"
+#include "perception/image/image_classifier.h"
+#include "perception/image/image_features.h"
+#include "perception/oracle_classifier.h"
+#include "sim/render/camera.h"
+#include "sim/rover_model.h"
+#include "sim/terrain/terrain_generator.h"
+#include "tools/atomic_file.h"
+#include "tools/classifier_setup.h"
+#include "tools/cli.h"
+#include "tools/commands.h"
+#include "tools/scene_loader.h"
+
+namespace rover::tools {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr const char* kUsage =
+    "usage: rover classifier train [--spec FILE] [--out DIR]\n"
+    "       rover classifier eval [--spec FILE] [--model DIR] [--no-presets] --out DIR\n\n"
+    "train: generates scenes from the spec's per-class parameter ranges (seeds disjoint from the\n"
+    "  presets), renders the navigation camera at several poses in each, labels every image with\n"
+    "  the oracle (class raster, rock cover and slope over the camera's footprint), extracts the\n"
+    "  image features and trains the forests; writes the model directory (default\n"
+    "  assets/models/<spec name>).\n"
+    "eval: the same on held-out scenes (the spec's eval_seed) and on the twelve Table I presets\n"
+    "  (five survey poses each): confusion matrices, accuracy, mean absolute score error;\n"
+    "  writes eval.json, confusion.csv, samples.csv and report.md.\n\n"
+    "options:\n"
+    "  --spec FILE    training spec (default assets/classifier/default.json)\n"
+    "  --model DIR    model to evaluate (default assets/models/rtrees-v1)\n"
+    "  --no-presets   eval: skip the Table I presets\n"
+    "  --out DIR      output directory (replaced atomically)\n\n"
+    "examples:\n"
+    "  rover classifier train --out assets/models/rtrees-v1\n"
+    "  rover classifier eval --out results/classifier-eval\n";
+
+using Range = std::array<double, 2>;
+
+/// Parameter ranges of one kind of training scene.
+struct GroupSpec {
+  std::string name;
+  sim::GroundClass ground_class{sim::GroundClass::kFlat};
+  double weight{1.0};  ///< share of the scenes, relative to the other groups
+  Range octaves{3, 3};
+  Range lacunarity{1.0, 1.0};
+  Range persistence{0.5, 0.5};
+  Range base_frequency_per_m{1.0 / 35.0, 1.0 / 35.0};
+  Range height_variation_m{0.2, 0.2};
+  Range rock_coverage{0.0, 0.0};
+  Range crater_count{0, 0};
+  Range pit_count{0, 0};
+  Range crack_count{0, 0};
+
+  template <class A>
+  void Serialize(A* a) {
+    a->Visit("name", &name);
+    a->Visit("ground_class", &ground_class);
+    a->Visit("weight", &weight);
+    a->Visit("octaves", &octaves);
+    a->Visit("lacunarity", &lacunarity);
+    a->Visit("persistence", &persistence);
+    a->Visit("base_frequency_per_m", &base_frequency_per_m);
+    a->Visit("height_variation_m", &height_variation_m);
+    a->Visit("rock_coverage", &rock_coverage);
+    a->Visit("crater_count", &crater_count);
+    a->Visit("pit_count", &pit_count);
+    a->Visit("crack_count", &crack_count);
+  }
+  void Validate() const {
+    nav::CheckThat(!name.empty(), "name", "must not be empty");
+    nav::CheckRange("weight", weight, 0.0, 1000.0);
+    for (const auto& [field, r] : {std::pair<const char*, const Range*>{"octaves", &octaves},
+                                   {"lacunarity", &lacunarity},
+                                   {"persistence", &persistence},
+                                   {"base_frequency_per_m", &base_frequency_per_m},
+                                   {"height_variation_m", &height_variation_m},
+                                   {"rock_coverage", &rock_coverage},
+                                   {"crater_count", &crater_count},
+                                   {"pit_count", &pit_count},
+                                   {"crack_count", &crack_count}})
+      nav::CheckThat((*r)[0] <= (*r)[1], field, "range [lo, hi] needs lo <= hi");
+  }
+};
+
+struct TrainingSpec {
+  std::string name{"rtrees-v1"};
+  std::uint64_t train_seed{500000};  ///< scene k of training has seed train_seed + k
+  std::uint64_t eval_seed{900000};   ///< scene k of evaluation has seed eval_seed + k
+  int train_scenes{60};
+  int eval_scenes{24};
+  int poses_per_scene{8};
+  double scene_size_m{60.0};
+  double resolution_m{0.1};
+  double pose_margin_m{10.0};  ///< poses at least this far from the scene border
+  std::vector<GroupSpec> groups;
+  perception::ImageTrainParams forest;
+  perception::OracleParams oracle;
+
+  template <class A>
+  void Serialize(A* a) {
+    a->Visit("name", &name);
+    a->Visit("train_seed", &train_seed);
+    a->Visit("eval_seed", &eval_seed);
+    a->Visit("train_scenes", &train_scenes);
+    a->Visit("eval_scenes", &eval_scenes);
+    a->Visit("poses_per_scene", &poses_per_scene);
+    a->Visit("scene_size_m", &scene_size_m);
+    a->Visit("resolution_m", &resolution_m);
+    a->Visit("pose_margin_m", &pose_margin_m);
+    a->Visit("groups", &groups);
+    a->Visit("forest", &forest);
+    a->Visit("oracle", &oracle);
+  }
+  void Validate() const {
+    nav::CheckThat(!name.empty() && name.find('/') == std::string::npos, "name",
+                   "must be a non-empty file name");
+    nav::CheckRange("train_scenes", train_scenes, 1, 100000);
+    nav::CheckRange("eval_scenes", eval_scenes, 0, 100000);
+    nav::CheckRange("poses_per_scene", poses_per_scene, 1, 1000);
+    nav::CheckRange("scene_size_m", scene_size_m, 20.0, 1000.0);
+    nav::CheckRange("resolution_m", resolution_m, 0.02, 1.0);
+    nav::CheckRange("pose_margin_m", pose_margin_m, 0.0, 0.45 * scene_size_m);
+    nav::CheckThat(!groups.empty(), "groups", "needs at least one group");
+    nav::CheckThat(train_seed + train_scenes <= eval_seed || eval_seed + eval_scenes <= train_seed,
+                   "eval_seed", "training and evaluation seeds overlap");
+    for (std::size_t i = 0; i < groups.size(); ++i)
+      nav::ValidateNested("groups[" + std::to_string(i) + "]", groups[i]);
+    nav::ValidateNested("forest", forest);
+    nav::ValidateNested("oracle", oracle);
+  }
+};
+
+double Draw(const Range& r, std::mt19937_64& rng) {
+  return r[0] == r[1] ? r[0] : std::uniform_real_distribution<double>(r[0], r[1])(rng);
+}
+
+// the scene of group `g` with seed `seed`: one class everywhere, parameters drawn from the ranges
+sim::SceneSpec SceneOf(const TrainingSpec& spec, const GroupSpec& g, std::uint64_t seed) {
+  std::mt19937_64 rng(seed * 7919 + 17);
+  sim::SceneSpec s;
+  s.name = g.name + "-" + std::to_string(seed);
+  s.size_x_m = s.size_y_m = spec.scene_size_m;
+  s.resolution_m = spec.resolution_m;
+  s.seed = seed;
+  s.ground_class = g.ground_class;
+  s.terrain.octaves = static_cast<int>(std::lround(Draw(g.octaves, rng)));
+  s.terrain.lacunarity = Draw(g.lacunarity, rng);
+  s.terrain.persistence = Draw(g.persistence, rng);
+  s.terrain.base_frequency_per_m = Draw(g.base_frequency_per_m, rng);
+  s.terrain.height_variation_m = Draw(g.height_variation_m, rng);
+  s.rocks.coverage = Draw(g.rock_coverage, rng);
+  s.craters.count = static_cast<int>(std::lround(Draw(g.crater_count, rng)));
+  s.hazards.pit_count = static_cast<int>(std::lround(Draw(g.pit_count, rng)));
+  s.hazards.crack_count = static_cast<int>(std::lround(Draw(g.crack_count, rng)));
+  s.start = {spec.scene_size_m * 0.1, spec.scene_size_m * 0.5, 0.0};
+  s.goal_m = {spec.scene_size_m * 0.9, spec.scene_size_m * 0.5};
+  s.clear_radius_m = 1.0;
+  s.Validate();
+  return s;
+}
+
+// which group scene k belongs to: groups take turns in proportion to their weights
+const GroupSpec& GroupOf(const TrainingSpec& spec, int k) {
+  double total = 0;
+  for (const auto& g : spec.groups) total += g.weight;
+  const double slot = std::fmod((k + 0.5) * 0.6180339887498949, 1.0) * total;
+  double acc = 0;
+  for (const auto& g : spec.groups) {
+    acc += g.weight;
+    if (slot < acc) return g;
+  }
+  return spec.groups.back();
+}
+
+struct LabelledImage {
+  std::string scene;
+  std::string group;
+  double x{0}, y{0}, yaw{0};
+  perception::ImageSample sample;
+  perception::OracleClassification oracle;
+};
+
+// renders `poses` of one terrain, labels them by the oracle
+std::vector<LabelledImage> RenderAndLabel(const sim::TerrainModel& terrain,
+                                          const std::vector<sim::Pose2Spec>& poses,
+                                          const std::string& group,
+                                          const perception::OracleParams& oracle_params) {
+  const sim::RoverModel model;
+  const nav::GridMap truth = OracleGrid(terrain);
+  auto renderer = sim::MakeRenderer(terrain);
+  std::vector<LabelledImage> out;
+  for (const auto& p : poses) {
+    const NavCamera cam = NavCameraAt(terrain, model, p.x_m, p.y_m, p.yaw_rad);
+    LabelledImage li;
+    li.scene = terrain.spec.name;
+    li.group = group;
+    li.x = p.x_m, li.y = p.y_m, li.yaw = p.yaw_rad;
+    li.oracle = perception::ClassifyOracle(truth, cam.view, oracle_params);
+    if (!perception::Ok(li.oracle.result)) continue;
+    const auto& a = std::get<perception::TerrainAssessment>(li.oracle.result);
+    const sim::CameraImage image = renderer->Render(cam.X_WC, cam.spec);
+    li.sample.features = perception::ExtractImageFeatures(ToRgbImage(image));
+    li.sample.label = static_cast<int>(a.terrain);
+    li.sample.rock_complexity = static_cast<float>(a.rock_complexity);
+    li.sample.slope_complexity = static_cast<float>(a.slope_complexity);
+    out.push_back(std::move(li));
+  }
+  return out;
+}
+
+std::vector<sim::Pose2Spec> RandomPoses(const TrainingSpec& spec, std::uint64_t seed) {
+  std::mt19937_64 rng(seed * 104729 + 3);
+  std::uniform_real_distribution<double> u(spec.pose_margin_m,
+                                           spec.scene_size_m - spec.pose_margin_m);
+  std::uniform_real_distribution<double> turn(-1.0, 1.0);
+  std::vector<sim::Pose2Spec> poses;
+  for (int i = 0; i < spec.poses_per_scene; ++i) {
+    const double x = u(rng), y = u(rng);
+    // look roughly toward the scene centre so the view stays on generated ground
+    const double to_centre = std::atan2(0.5 * spec.scene_size_m - y, 0.5 * spec.scene_size_m - x);
+    poses.push_back({x, y, to_centre + 1.2 * turn(rng)});
+  }
+  return poses;
+}
+
+std::vector<LabelledImage> GeneratedSet(const TrainingSpec& spec, std::uint64_t seed0, int scenes,
+                                        const char* what) {
+  std::vector<LabelledImage> all;
+  const bool tty = ::isatty(STDOUT_FILENO);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < scenes; ++k) {
+    const GroupSpec& g = GroupOf(spec, k);
+    const std::uint64_t seed = seed0 + static_cast<std::uint64_t>(k);
+    const sim::TerrainModel terrain = sim::GenerateTerrain(SceneOf(spec, g, seed));
+    auto images = RenderAndLabel(terrain, RandomPoses(spec, seed), g.name, spec.oracle);
+    for (auto& i : images) all.push_back(std::move(i));
+    if (tty) {
+      const double el =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::printf("\r%s: scene %d/%d (%s), %zu images, %.0f s", what, k + 1, scenes, g.name.c_str(),
+                  all.size(), el);
+      std::fflush(stdout);
+    }
+  }
+  if (tty) std::printf("\n");
+  return all;
+}
+
+TrainingSpec LoadSpec(const std::string& path) {
+  const std::string file =
+      path.empty() ? (AssetsDir() / "classifier" / "default.json").string() : path;
+  return nav::io::LoadJsonFile<TrainingSpec>(file);
+}
+
+// accuracy, confusion and score errors of a model on labelled images
+json Evaluate(const perception::ImageClassifier& model, const std::vector<LabelledImage>& set,
+              std::string* samples_csv, const std::string& set_name) {
+  int confusion[3][3] = {{0}};
+  double rock_err = 0, slope_err = 0;
+  int right = 0;
+  for (const auto& li : set) {
+    const auto a = model.ClassifyFeatures(li.sample.features);
+    const int p = static_cast<int>(a.terrain);
+    ++confusion[li.sample.label][p];
+    right += p == li.sample.label;
+    rock_err += std::abs(a.rock_complexity - li.sample.rock_complexity);
+    slope_err += std::abs(a.slope_complexity - li.sample.slope_complexity);
+    char row[320];
+    std::snprintf(row, sizeof(row), "%s,%s,%s,%.2f,%.2f,%.4f,%s,%s,%.3f,%.3f,%.3f,%.3f\n",
+                  set_name.c_str(), li.scene.c_str(), li.group.c_str(), li.x, li.y, li.yaw,
+                  nav::ToString(static_cast<nav::TerrainClass>(li.sample.label)),
+                  nav::ToString(a.terrain), li.sample.rock_complexity, a.rock_complexity,
+                  li.sample.slope_complexity, a.slope_complexity);
+    *samples_csv += row;
+  }
+  const int n = static_cast<int>(set.size());
+  json j;
+  j["images"] = n;
+  j["accuracy"] = n > 0 ? static_cast<double>(right) / n : 0.0;
+  j["confusion_truth_by_predicted"] = json::array();
+  for (auto& r : confusion) j["confusion_truth_by_predicted"].push_back({r[0], r[1], r[2]});
+  j["rock_complexity_mae"] = n > 0 ? rock_err / n : 0.0;
+  j["slope_complexity_mae"] = n > 0 ? slope_err / n : 0.0;
+  for (int c = 0; c < 3; ++c) {
+    const int row = confusion[c][0] + confusion[c][1] + confusion[c][2];
+    j["accuracy_per_class"][nav::ToString(static_cast<nav::TerrainClass>(c))] =
+        row > 0 ? static_cast<double>(confusion[c][c]) / row : 0.0;
+  }
+  return j;
+}
+
+std::string ConfusionMarkdown(const json& e) {
+  std::ostringstream os;
+  os << "| truth \\ predicted | flat | rocky | challenging |\n|---|---|---|---|\n";
+  const char* names[3] = {"flat", "rocky", "challenging"};
+  for (int c = 0; c < 3; ++c) {
+    os << "| " << names[c];
+    for (int p = 0; p < 3; ++p) os << " | " << e["confusion_truth_by_predicted"][c][p].get<int>();
+    os << " |\n";
+  }
+  return os.str();
+}
+
+int Train(const ParsedArgs& a) {
+  const TrainingSpec spec = LoadSpec(a.GetOr("--spec", ""));
+  const std::string out = a.GetOr("--out", (AssetsDir() / "models" / spec.name).string());
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::vector<LabelledImage> set =
+      GeneratedSet(spec, spec.train_seed, spec.train_scenes, "train");
+  const double render_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::vector<perception::ImageSample> samples;
+  int per_class[3] = {0, 0, 0};
+  for (const auto& li : set) {
+    samples.push_back(li.sample);
+    ++per_class[li.sample.label];
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  const perception::ImageClassifier model =
+      perception::ImageClassifier::Train(samples, spec.forest, spec.name);
+  const double fit_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+  std::string unused;
+  const json train_eval = Evaluate(model, set, &unused, "train");
+
+  json meta;
+  meta["spec"] = nav::io::ToJson(spec);
+  meta["images"] = samples.size();
+  meta["images_per_class"] = {per_class[0], per_class[1], per_class[2]};
+  meta["render_and_label_s"] = render_s;
+  meta["fit_s"] = fit_s;
+  meta["training_set_accuracy"] = train_eval["accuracy"];
+  StagedDirectory dir(out);
+  model.Save(dir.path().string(), meta.dump());
+  WriteFileAtomic((dir.path() / "spec.resolved.json").string(),
+                  nav::io::ToJson(spec).dump(2) + "\n");
+  dir.Commit();
+  std::printf(
+      "trained %s on %zu images (flat %d, rocky %d, challenging %d) from %d scenes: "
+      "render+label %.0f s, fit %.1f s, training-set accuracy %.3f -> %s\n",
+      spec.name.c_str(), samples.size(), per_class[0], per_class[1], per_class[2],
+      spec.train_scenes, render_s, fit_s, train_eval["accuracy"].get<double>(), out.c_str());
+  return kExitOk;
+}
+
+const char* const kTableIPresets[] = {
+    "flat-1",  "flat-2",  "flat-3",        "flat-4",        "rocky-1",       "rocky-2",
+    "rocky-3", "rocky-4", "challenging-1", "challenging-2", "challenging-3", "challenging-4"};
+
+int Eval(const ParsedArgs& a) {
+  const TrainingSpec spec = LoadSpec(a.GetOr("--spec", ""));
+  const std::string model_dir = a.GetOr("--model", DefaultImageModelDir().string());
+  const std::string out = a.Require("--out");
+  const perception::ImageClassifier model = perception::ImageClassifier::Load(model_dir);
+  std::string csv =
+      "set,scene,group,x_m,y_m,yaw_rad,truth,predicted,rock_truth,rock_predicted,slope_truth,"
+      "slope_predicted\n";
+  json report;
+  report["model"] = model_dir;
+  report["spec"] = nav::io::ToJson(spec);
+  const auto held_out = GeneratedSet(spec, spec.eval_seed, spec.eval_scenes, "eval");
+  report["held_out"] = Evaluate(model, held_out, &csv, "held_out");
+  if (!a.Has("--no-presets")) {
+    std::vector<LabelledImage> presets;
+    for (const char* name : kTableIPresets) {
+      const sim::TerrainModel terrain = LoadTerrain(name);
+      auto images = RenderAndLabel(terrain, terrain.spec.survey_poses, name, spec.oracle);
+      for (auto& i : images) presets.push_back(std::move(i));
+    }
+    report["table1_presets"] = Evaluate(model, presets, &csv, "table1_presets");
+  }
+  std::ostringstream md;
+  md << "# Image classifier evaluation: " << model.name() << "\n\n";
+  for (const char* set : {"held_out", "table1_presets"}) {
+    if (!report.contains(set)) continue;
+    const json& e = report[set];
+    char line[256];
+    std::snprintf(line, sizeof(line),
+                  "## %s\n\n%d images, accuracy %.1f %%, rock complexity MAE %.3f, slope "
+                  "complexity MAE %.3f\n\n",
+                  set, e["images"].get<int>(), 100.0 * e["accuracy"].get<double>(),
+                  e["rock_complexity_mae"].get<double>(), e["slope_complexity_mae"].get<double>());
+    md << line << ConfusionMarkdown(e) << "\n";
+  }
+  StagedDirectory dir(out);
+  WriteFileAtomic((dir.path() / "eval.json").string(), report.dump(2) + "\n");
+  WriteFileAtomic((dir.path() / "samples.csv").string(), csv);
+  WriteFileAtomic((dir.path() / "report.md").string(), md.str());
+  std::string confusion = "set,truth,flat,rocky,challenging\n";
+  for (const char* set : {"held_out", "table1_presets"}) {
+    if (!report.contains(set)) continue;
+    for (int c = 0; c < 3; ++c) {
+      const auto& r = report[set]["confusion_truth_by_predicted"][c];
+      confusion += std::string(set) + "," + nav::ToString(static_cast<nav::TerrainClass>(c)) + "," +
+                   std::to_string(r[0].get<int>()) + "," + std::to_string(r[1].get<int>()) + "," +
+                   std::to_string(r[2].get<int>()) + "\n";
+    }
+  }
+  WriteFileAtomic((dir.path() / "confusion.csv").string(), confusion);
+  dir.Commit();
+  std::printf("%s", md.str().c_str());
+  return kExitOk;
+}
+
+}  // namespace
+
+int RunClassifier(const std::vector<std::string>& args) {
+  if (args.empty() || args[0] == "--help" || args[0] == "-h") {
+    std::printf("%s", kUsage);
+    return args.empty() ? kExitUsage : kExitOk;
+  }
+  const std::string verb = args[0];
+  const std::vector<std::string> rest(args.begin() + 1, args.end());
+  const ParsedArgs a =
+      ParseArgs(rest, {{"--spec"}, {"--out"}, {"--model"}, {"--no-presets", false}});
+  if (a.help()) {
+    std::printf("%s", kUsage);
+    return kExitOk;
+  }
+  if (!a.positional().empty()) throw UsageError("unexpected argument '" + a.positional()[0] + "'");
+  if (verb == "train") return Train(a);
+  if (verb == "eval") return Eval(a);
+  throw UsageError("expected 'train' or 'eval', got '" + verb + "'");
+}
+
+}  // namespace rover::tools
