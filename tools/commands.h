@@ -18,6 +18,8 @@ struct Command {
 
 int RunTerrain(const std::vector<std::string>& args);  // tools/cmd_terrain.cc
 int RunBench(const std::vector<std::string>& args);    // tools/cmd_bench.cc
+int RunPlan(const std::vector<std::string>& args);     // tools/cmd_plan.cc
+int RunWaypoints(const std::vector<std::string>& args);  // tools/cmd_waypoints.cc
 int RunDrive(const std::vector<std::string>& args);    // tools/cmd_drive.cc
 int RunScan(const std::vector<std::string>& args);     // tools/cmd_scan.cc
 int RunRender(const std::vector<std::string>& args);   // tools/cmd_render.cc

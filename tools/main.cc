@@ -19,6 +19,8 @@ const std::vector<Command>& Commands() {
       {"classify", "terrain class of a camera view or image; the paper's Table I", RunClassify},
       {"classifier", "train and evaluate the onboard image classifier", RunClassifier},
       {"render", "camera images of a scene from a pose or along its route", RunRender},
+      {"plan", "one A* path across a scene (truth or satellite map), JSON and PNG", RunPlan},
+      {"waypoints", "the mission waypoints of a scene (automatic from the satellite map)", RunWaypoints},
       {"bench", "benchmarks: terrain, sim, render, perception, nav, loop", RunBench},
   };
   return commands;
