@@ -12,7 +12,7 @@ struct PreviewOptions {
   int max_long_side_px{2400};  ///< the map is downsampled to at most this many pixels
   int min_long_side_px{1200};  ///< small scenes are upsampled to at least this many (≤ max)
   /// Vertical exaggeration of the hillshade; 0 = automatic (relief made visible: the 90th
-  /// percentile slope is shown as ~20°, within ×1 … ×20). The legend states the factor used.
+  /// percentile slope is shown as ~30°, within ×1 … ×20). The legend states the factor used.
   double vertical_exaggeration{0.0};
 };
 

@@ -51,7 +51,7 @@ void WriteGeoTiff(const std::string& path, int w, int h, double px, double py, F
   REQUIRE(driver != nullptr);
   GDALDataset* ds = driver->Create(path.c_str(), w, h, 1, GDT_Float32, nullptr);
   REQUIRE(ds != nullptr);
-  double gt[6] = {1000.0, px, 0.0, 5000.0, -py, 0.0};
+  double gt[6] = {1000.0, px, 0.0, 5000.0, 0.0, -py};
   ds->SetGeoTransform(gt);
   OGRSpatialReference srs;
   REQUIRE(srs.importFromProj4(proj4.c_str()) == OGRERR_NONE);
@@ -137,7 +137,8 @@ TEST_CASE("LoadBaseDem at the DEM's own resolution keeps every post of Gale crat
   CHECK(base.elevation_offset_m == doctest::Approx(info.min_elevation_m).epsilon(1e-7));
   CHECK(base.elevation_offset_m + Max(base.height_m) ==
         doctest::Approx(info.max_elevation_m).epsilon(1e-7));
-  for (float h : base.height_m) REQUIRE(std::isfinite(h));
+  CHECK(std::all_of(base.height_m.begin(), base.height_m.end(),
+                    [](float h) { return std::isfinite(h); }));
 }
 
 TEST_CASE("LoadBaseDem gives the same heights from the PDS3 IMG and the GeoTIFF") {
@@ -163,7 +164,8 @@ TEST_CASE("LoadBaseDem upsamples the Moon DEM to 0.1 m within the DEM's range") 
   CHECK(base.elevation_offset_m >= info.min_elevation_m - 0.5);
   CHECK(base.elevation_offset_m + Max(base.height_m) <= info.max_elevation_m + 0.5);
   CHECK(Max(base.height_m) > 0.1);  // real relief, not a constant
-  for (float h : base.height_m) REQUIRE(std::isfinite(h));
+  CHECK(std::all_of(base.height_m.begin(), base.height_m.end(),
+                    [](float h) { return std::isfinite(h); }));
 }
 
 TEST_CASE("LoadBaseDem maps the crop's south-west corner to the scene origin, north up") {
