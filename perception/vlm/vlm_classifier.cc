@@ -115,6 +115,7 @@ ClassifierResult VlmClassifier::ClassifyJpeg(const std::vector<std::uint8_t>& jp
   ClassifierResult result = Ask(jpeg);
   last_call_.wall_time_s = std::chrono::duration<double>(Clock::now() - start).count();
   if (auto* e = std::get_if<ClassifierError>(&result)) e->reason = Scrub(e->reason);
+  if (auto* a = std::get_if<TerrainAssessment>(&result)) a->rationale = Scrub(a->rationale);
   return result;
 }
 
@@ -158,7 +159,8 @@ ClassifierResult VlmClassifier::Ask(const std::vector<std::uint8_t>& jpeg) {
       // an answer: keep its content (even a bad one, so a replay reproduces it), then parse it
       auto content = ExtractMessageContent(response.body);
       if (auto* e = std::get_if<ClassifierError>(&content)) return Error(e->status, e->reason);
-      const std::string& text = std::get<std::string>(content);
+      // a model that echoes the key must not write it into the cache either
+      const std::string text = Scrub(std::get<std::string>(content));
       cache_.Store(key, config_.base_url, config_.model, text);
       return ParseAssessmentContent(text, source());
     }

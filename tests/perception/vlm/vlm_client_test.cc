@@ -428,6 +428,35 @@ TEST_CASE("The API key never appears in a reason, even when the server echoes it
   CHECK(server.seen().size() == 1);  // 401 is not retried
 }
 
+TEST_CASE(
+    "A model that echoes the key in its answer leaks it neither to the result nor the cache") {
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("rover_vlm_echo_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  LoopbackServer server([](int, const json&, httplib::Response& res) {
+    res.status = 200;
+    res.set_content(Completion(R"({"terrain":"flat","rock_complexity":0.1,"slope_complexity":0.1,)"
+                               R"("rationale":"your key is )" +
+                               std::string(kKey) + "\"}"),
+                    "application/json");
+  });
+  VlmConfig c = FastConfig(server.base_url());
+  c.cache_mode = VlmCacheMode::kReadWrite;
+  c.cache_dir = dir.string();
+  auto vlm = MakeClassifier(c, nullptr);
+  const auto r = vlm.Classify(TestImage());
+  REQUIRE(Ok(r));
+  CHECK(std::get<TerrainAssessment>(r).rationale.find(kKey) == std::string::npos);
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    std::ifstream in(entry.path());
+    std::stringstream ss;
+    ss << in.rdbuf();
+    CHECK(ss.str().find(kKey) == std::string::npos);
+    CHECK(ss.str().find("[redacted]") != std::string::npos);
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("A read-write cache answers a repeat offline, replay reproduces it, a miss is an error") {
   const auto dir =
       std::filesystem::temp_directory_path() / ("rover_vlm_replay_" + std::to_string(::getpid()));
