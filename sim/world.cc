@@ -260,6 +260,7 @@ void World::Impl::BuildTerrain() {
       tile.object->setCollisionFlags(tile.object->getCollisionFlags() |
                                      btCollisionObject::CF_STATIC_OBJECT |
                                      btCollisionObject::CF_CUSTOM_MATERIAL_CALLBACK);
+      tile.object->setActivationState(ISLAND_SLEEPING);  // static: no AABB update per step
       world->addCollisionObject(tile.object.get(), btBroadphaseProxy::StaticFilter,
                                 btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter);
     }
@@ -309,6 +310,7 @@ void World::Impl::BuildRocks() {
     body.object->setFriction(static_cast<btScalar>(model.soil.friction_coefficient));
     body.object->setCollisionFlags(body.object->getCollisionFlags() |
                                    btCollisionObject::CF_STATIC_OBJECT);
+    body.object->setActivationState(ISLAND_SLEEPING);  // static: no AABB update per step
     world->addCollisionObject(body.object.get(), btBroadphaseProxy::StaticFilter,
                               btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter);
     rock_index_of_id[r.id] = static_cast<int>(rocks.size());
@@ -828,6 +830,8 @@ World::World(const TerrainModel& terrain, const RoverModel& model, const WorldPa
                                                       m.solver.get(), m.config.get());
   m.world->setGravity(btVector3(0, 0, static_cast<btScalar>(-m.gravity)));
   m.world->getSolverInfo().m_numIterations = 10;
+  // only the chassis moves: without this Bullet recomputes every rock's AABB every step
+  m.world->setForceUpdateAllAabbs(false);
   m.BuildTerrain();
   m.BuildRocks();
   m.BuildRover(start);
