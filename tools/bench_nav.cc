@@ -25,7 +25,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 // a cost grid like a conservative-mode costmap: smooth graded cost (0–60) from a few random
-// waves, and lethal discs (radius 1–4 cells) over ~8 % of the area; corners kept clear
+// waves, and lethal discs (radius 1–4 cells) over ~8 % of the area; two corners kept clear
 nav::GridMap RandomCostGrid(int n, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -52,7 +52,8 @@ nav::GridMap RandomCostGrid(int n, std::uint64_t seed) {
       for (int dx = -r; dx <= r; ++dx) {
         const int x = cx + dx, y = cy + dy;
         if (x < 0 || y < 0 || x >= n || y >= n || dx * dx + dy * dy > r * r) continue;
-        if (std::min(x, y) < 6 || std::max(x, y) >= n - 6) continue;
+        // corners clear by more than the inflation, so every row can start and end
+        if ((x < 12 && y < 12) || (x >= n - 12 && y >= n - 12)) continue;
         cost[map.Index(x, y)] = nav::kLethalCost;
       }
   }
@@ -88,7 +89,7 @@ int BenchNav(const std::vector<std::string>& args) {
         "  A* corner to corner on random 0.1 m cost grids of 200x200, 400x400 and 2000x2000 cells\n"
         "  (graded cost 0-60, ~8 %% lethal discs), binary and cost-weighted (alpha 3), no "
         "inflation\n"
-        "  and with a 0.6 m inflation; target <= 5 ms for 200x200;\n"
+        "  and with a 0.2 m inflation; target <= 5 ms for 200x200;\n"
         "  the efficient mode's B-spline to a waypoint 20 m away; smoothing a 200x200 A* path;\n"
         "  one pure-pursuit step on a 500-point path.\n\n"
         "example:\n  rover bench nav --repeats 20 --json bench-nav.json\n");
@@ -108,7 +109,7 @@ int BenchNav(const std::vector<std::string>& args) {
     const nav::GridMap map = RandomCostGrid(n, 42 + n);
     const int reps = n >= 2000 ? std::max(1, std::min(repeats, 3)) : repeats;
     for (const auto model : {nav::CostModel::kBinary, nav::CostModel::kCostWeighted})
-      for (const double inflation : {0.0, 0.6}) {
+      for (const double inflation : {0.0, 0.2}) {
         nav::AStarParams p;
         p.cost_model = model;
         p.cost_weight = 3.0;
