@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <string>
 #include <vector>
 
+#include "nav/io/json_archive.h"
 #include "sim/render/camera.h"
 #include "sim/render/camera_poses.h"
 #include "tools/atomic_file.h"
@@ -21,6 +23,7 @@ namespace {
 
 struct FrameFigures {
   double mean_ms{0}, median_ms{0}, max_ms{0}, first_ms{0};
+  double cpu_ms{0};  // process CPU time per frame, all threads (wall ≈ cpu / cores when idle)
   double triangles{0}, shadow_triangles{0}, tiles{0}, rocks{0};
 };
 
@@ -28,6 +31,7 @@ FrameFigures Measure(sim::Renderer& renderer, const std::vector<Eigen::Isometry3
                      const sim::CameraSpec& camera, int rounds) {
   std::vector<double> ms;
   FrameFigures f;
+  const std::clock_t c0 = std::clock();
   for (int r = 0; r < rounds; ++r)
     for (const auto& X_WC : poses) {
       renderer.Render(X_WC, camera);
@@ -39,6 +43,7 @@ FrameFigures Measure(sim::Renderer& renderer, const std::vector<Eigen::Isometry3
       f.rocks += s.rocks;
     }
   const double n = static_cast<double>(ms.size());
+  f.cpu_ms = 1e3 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC / n;
   f.first_ms = ms.front();
   f.triangles /= n, f.shadow_triangles /= n, f.tiles /= n, f.rocks /= n;
   for (double m : ms) f.mean_ms += m / n;
@@ -49,21 +54,31 @@ FrameFigures Measure(sim::Renderer& renderer, const std::vector<Eigen::Isometry3
 }
 
 nlohmann::json ToJson(const FrameFigures& f) {
-  return {{"mean_ms", f.mean_ms},     {"median_ms", f.median_ms},
-          {"max_ms", f.max_ms},       {"first_ms", f.first_ms},
-          {"triangles", f.triangles}, {"shadow_triangles", f.shadow_triangles},
-          {"tiles", f.tiles},         {"rocks", f.rocks}};
+  return {{"mean_ms", f.mean_ms},
+          {"median_ms", f.median_ms},
+          {"max_ms", f.max_ms},
+          {"first_ms", f.first_ms},
+          {"cpu_ms", f.cpu_ms},
+          {"triangles", f.triangles},
+          {"shadow_triangles", f.shadow_triangles},
+          {"tiles", f.tiles},
+          {"rocks", f.rocks}};
 }
 
 }  // namespace
 
 int BenchRender(const std::vector<std::string>& args) {
-  const ParsedArgs a = ParseArgs(
-      args, {{"--scene"}, {"--poses"}, {"--rounds"}, {"--width"}, {"--height"}, {"--json"}});
+  const ParsedArgs a = ParseArgs(args, {{"--scene"},
+                                        {"--poses"},
+                                        {"--rounds"},
+                                        {"--width"},
+                                        {"--height"},
+                                        {"--settings"},
+                                        {"--json"}});
   if (a.help()) {
     std::printf(
         "usage: rover bench render [--scene SCENE] [--poses N] [--rounds R] [--width W]\n"
-        "                          [--height H] [--json FILE]\n\n"
+        "                          [--height H] [--settings FILE] [--json FILE]\n\n"
         "Times the OSMesa camera: context creation, scene upload and warm-up once, then R rounds\n"
         "of N frames along the scene's route (mast camera, 20° down, 70° FOV) with shadows on\n"
         "and off. Also measures Mesa's first-frame-size slowdown with the warm-up switched off.\n"
@@ -101,6 +116,8 @@ int BenchRender(const std::vector<std::string>& args) {
 
   // the renderer as every command makes it: setup costs, then frames with shadows on and off
   sim::RenderSettings settings;
+  if (const auto path = a.Get("--settings"))
+    settings = nav::io::LoadJsonFile<sim::RenderSettings>(*path);
   auto renderer = sim::MakeRenderer(terrain, settings);
   const auto& ss = renderer->scene_stats();
   std::printf(
@@ -126,12 +143,12 @@ int BenchRender(const std::vector<std::string>& args) {
   auto cold = sim::MakeRenderer(terrain, settings);
   const FrameFigures cold_figures = Measure(*cold, poses, camera, 1);
 
-  std::printf("\n  %-26s %8s %8s %8s %8s %10s %10s %6s %6s\n", "frames", "mean ms", "median", "max",
-              "first", "triangles", "shadow tri", "tiles", "rocks");
+  std::printf("\n  %-26s %8s %8s %8s %8s %8s %10s %10s %6s %6s\n", "frames", "mean ms", "median",
+              "max", "first", "cpu ms", "triangles", "shadow tri", "tiles", "rocks");
   auto row = [](const char* name, const FrameFigures& f) {
-    std::printf("  %-26s %8.1f %8.1f %8.1f %8.1f %10.0f %10.0f %6.0f %6.0f\n", name, f.mean_ms,
-                f.median_ms, f.max_ms, f.first_ms, f.triangles, f.shadow_triangles, f.tiles,
-                f.rocks);
+    std::printf("  %-26s %8.1f %8.1f %8.1f %8.1f %8.1f %10.0f %10.0f %6.0f %6.0f\n", name,
+                f.mean_ms, f.median_ms, f.max_ms, f.first_ms, f.cpu_ms, f.triangles,
+                f.shadow_triangles, f.tiles, f.rocks);
   };
   row("shadows on (target <= 50)", on);
   row("shadows off", off);

@@ -45,6 +45,7 @@ void RenderSettings::Validate() const {
             "must be a power of two, got " + std::to_string(tile_cells));
   CheckRange("lod_max_error_px", lod_max_error_px, 0.05, 100.0);
   CheckRange("rock_min_size_px", rock_min_size_px, 0.0, 100.0);
+  CheckRange("rock_full_detail_px", rock_full_detail_px, 0.0, 10000.0);
   CheckRange("max_scene_memory_mb", max_scene_memory_mb, 16.0, 65536.0);
 }
 

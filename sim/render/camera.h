@@ -76,24 +76,26 @@ Eigen::Isometry3d CameraPoseOnBody(const Eigen::Isometry3d& X_WB, const Eigen::V
 /// Lighting, atmosphere and level of detail. Colours are linear RGB; radiances are relative
 /// (the image is exposed and tone-mapped to sRGB). Defaults: Mars in the late afternoon.
 struct RenderSettings {
-  /// Direction toward the sun in the world frame (need not be unit; z > 0). Default: 25° above
-  /// the horizon, from the south-west, so rocks along an eastward route cast sideways shadows.
-  Eigen::Vector3d sun_direction_W{-0.52, -0.74, 0.42};
-  Eigen::Vector3d sun_rgb{1.55, 1.28, 0.98};          ///< warm low sun, each 0..20
-  Eigen::Vector3d ambient_rgb{0.30, 0.25, 0.23};      ///< sky light from above, each 0..20
+  /// Direction toward the sun in the world frame (need not be unit; z > 0). Default: 20° above
+  /// the horizon, from the south-east, so that along an eastward route the shadows fall toward
+  /// the camera on its left, where they are seen, and slopes facing the sun stand out.
+  Eigen::Vector3d sun_direction_W{0.604, -0.720, 0.342};
+  Eigen::Vector3d sun_rgb{2.1, 1.70, 1.25};           ///< warm low sun, each 0..20
+  Eigen::Vector3d ambient_rgb{0.17, 0.14, 0.13};      ///< sky light from above, each 0..20
   bool shadows{true};                                 ///< shadow mapping of terrain and rocks
-  int shadow_map_size_px{2048};                       ///< square shadow map, 256..8192
+  int shadow_map_size_px{1024};                       ///< square shadow map, 256..8192
   double shadow_distance_m{45.0};                     ///< shadows drawn up to this range, 1..1000 m
   Eigen::Vector3d sky_horizon_rgb{0.78, 0.60, 0.44};  ///< dusty butterscotch horizon
   Eigen::Vector3d sky_zenith_rgb{0.42, 0.33, 0.28};   ///< darker, browner zenith
   double haze_distance_m{220.0};  ///< e-folding distance of the dust haze, 1..1e6 m (1e6 ≈ none)
   bool detail_texture{true};      ///< tiling detail texture (grain, pebbles) on ground and rocks
   double detail_strength{0.35};   ///< relative albedo and normal variation of the detail, 0..1
-  double exposure{1.0};           ///< scale before tone mapping, 0.05..20
+  double exposure{1.3};           ///< scale before tone mapping, 0.05..20
   double apron_m{300.0};  ///< ground drawn beyond the scene border (border heights), 0..5000 m
   int tile_cells{32};     ///< terrain tile edge in raster cells (power of two), 8..256
-  double lod_max_error_px{0.6};  ///< coarsest terrain level whose height error projects below this
+  double lod_max_error_px{1.0};  ///< coarsest terrain level whose height error projects below this
   double rock_min_size_px{1.5};  ///< rocks smaller than this on screen are not drawn, 0..100
+  double rock_full_detail_px{16.0};    ///< smaller rocks use a 10-vertex hull, 0..10000
   double max_scene_memory_mb{3072.0};  ///< refuse scenes whose GPU data exceed this, 16..65536
   bool warm_up{true};  ///< render the warm-up frames in MakeRenderer (off only to measure why)
 
@@ -115,6 +117,7 @@ struct RenderSettings {
     a->Visit("tile_cells", &tile_cells);
     a->Visit("lod_max_error_px", &lod_max_error_px);
     a->Visit("rock_min_size_px", &rock_min_size_px);
+    a->Visit("rock_full_detail_px", &rock_full_detail_px);
     a->Visit("max_scene_memory_mb", &max_scene_memory_mb);
     a->Visit("warm_up", &warm_up);
   }

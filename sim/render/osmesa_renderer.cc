@@ -2,6 +2,7 @@
 // height-texture grids with screen-space-error LOD, rocks as convex-hull meshes binned for culling,
 // a sun shadow map fitted to the visible ground, a dusty sky and distance haze.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -147,9 +148,40 @@ struct LevelRange {
   std::uint32_t index_count{0};
 };
 
-// a rock's triangles, appended to the mesh with their area-weighted vertex normals
+// the hull of at most `k` of the rock's vertices (farthest-point sampling from the top vertex):
+// the low-detail mesh for rocks a few pixels wide and for the shadow pass; it lies inside the
+// full hull, so it never shadows the rock's own sunlit faces
+std::vector<std::array<int, 3>> CoarseHull(const std::vector<Eigen::Vector3d>& p, int k) {
+  const int n = static_cast<int>(p.size());
+  if (n <= k) return ConvexHullTriangles(p);
+  std::vector<int> pick;
+  std::vector<double> d2(n, std::numeric_limits<double>::max());
+  int next = 0;
+  for (int i = 1; i < n; ++i)
+    if (p[i].z() > p[next].z()) next = i;
+  for (int m = 0; m < k; ++m) {
+    pick.push_back(next);
+    int best = -1;
+    for (int i = 0; i < n; ++i) {
+      d2[i] = std::min(d2[i], (p[i] - p[next]).squaredNorm());
+      if (best < 0 || d2[i] > d2[best]) best = i;
+    }
+    next = best;
+  }
+  std::vector<Eigen::Vector3d> sub;
+  for (int i : pick) sub.push_back(p[i]);
+  auto tris = ConvexHullTriangles(sub);
+  for (auto& t : tris)
+    for (int& v : t) v = pick[v];
+  return tris.empty() ? ConvexHullTriangles(p) : tris;
+}
+
+constexpr int kCoarseRockVertices = 10;
+
+// a rock's triangles, appended to the mesh with their area-weighted vertex normals; the coarse
+// hull's triangles (same vertices) go to `coarse`
 std::int64_t AppendRock(const Rock& rock, const AppearanceSpec& look, std::vector<RockVertex>* v,
-                        std::vector<std::uint32_t>* idx) {
+                        std::vector<std::uint32_t>* idx, std::vector<std::uint32_t>* coarse) {
   const auto tris = ConvexHullTriangles(rock.hull_R);
   if (tris.empty()) return 0;
   const Eigen::Isometry3d X_WR = RockPose(rock);
@@ -180,6 +212,8 @@ std::int64_t AppendRock(const Rock& rock, const AppearanceSpec& look, std::vecto
   }
   for (const auto& t : tris)
     for (int k : t) idx->push_back(base + static_cast<std::uint32_t>(k));
+  for (const auto& t : CoarseHull(rock.hull_R, kCoarseRockVertices))
+    for (int k : t) coarse->push_back(base + static_cast<std::uint32_t>(k));
   return static_cast<std::int64_t>(tris.size());
 }
 
@@ -211,8 +245,14 @@ class OsmesaRenderer final : public Renderer {
   void EnsureTargets(int width, int height);
   void SetLighting(const Program& p, const Eigen::Vector3d& eye_W, bool shadows_on);
   std::int64_t DrawTerrain(const std::vector<TileDraw>& tiles);
+  /// Rock size thresholds (bounding diameter, m, at 1 m distance; or absolute with no eye):
+  /// smaller rocks are skipped, rocks from min to full use the coarse hull.
+  struct RockDetail {
+    double min_m_at_1m{0};
+    double full_m_at_1m{0};
+  };
   std::int64_t DrawRocks(const ConvexVolume& volume, const Eigen::Vector3d& eye_W,
-                         double min_size_m_at_1m, double min_size_m, int* rocks_drawn);
+                         const RockDetail& detail, int* rocks_drawn);
   void RenderShadowMap(const Eigen::Isometry3d& X_WC, const CameraIntrinsics& k,
                        const CameraSpec& camera);
 
@@ -228,8 +268,10 @@ class OsmesaRenderer final : public Renderer {
   TerrainTiling tiling_;
   std::vector<LevelRange> levels_;
   std::vector<RockBin> bins_;
-  std::vector<std::uint32_t> bin_first_index_;             // per bin
-  std::vector<std::vector<std::uint32_t>> bin_cum_index_;  // per bin: indices of its first k rocks
+  // per bin and mesh detail (0 full, 1 coarse): its first index, and the index count of its
+  // first k rocks
+  std::array<std::vector<std::uint32_t>, 2> bin_first_index_;
+  std::array<std::vector<std::vector<std::uint32_t>>, 2> bin_cum_index_;
   GLuint tex_height_{0}, tex_normal_{0}, tex_albedo_{0}, tex_detail_{0}, tex_shadow_{0};
   GLuint vao_terrain_{0}, vbo_grid_{0}, ibo_grid_{0}, vbo_instances_{0};
   GLuint vao_rocks_{0}, vbo_rocks_{0}, ibo_rocks_{0};
@@ -568,18 +610,26 @@ void OsmesaRenderer::UploadTerrain(const TerrainModel& terrain) {
 void OsmesaRenderer::UploadRocks(const TerrainModel& terrain) {
   bins_ = BinRocks(terrain, kRockBinM);
   std::vector<RockVertex> vertices;
-  std::vector<std::uint32_t> indices;
+  std::vector<std::uint32_t> indices, coarse;
+  std::vector<std::uint32_t> coarse_first;
   for (const auto& bin : bins_) {
-    bin_first_index_.push_back(static_cast<std::uint32_t>(indices.size()));
-    std::vector<std::uint32_t> cum{0};
+    bin_first_index_[0].push_back(static_cast<std::uint32_t>(indices.size()));
+    coarse_first.push_back(static_cast<std::uint32_t>(coarse.size()));
+    std::vector<std::uint32_t> cum{0}, cum_coarse{0};
     for (int r : bin.rocks) {
       scene_stats_.rock_triangles +=
-          AppendRock(terrain.rocks[r], terrain.spec.appearance, &vertices, &indices);
-      cum.push_back(static_cast<std::uint32_t>(indices.size()) - bin_first_index_.back());
+          AppendRock(terrain.rocks[r], terrain.spec.appearance, &vertices, &indices, &coarse);
+      cum.push_back(static_cast<std::uint32_t>(indices.size()) - bin_first_index_[0].back());
+      cum_coarse.push_back(static_cast<std::uint32_t>(coarse.size()) - coarse_first.back());
       ++scene_stats_.rocks;
     }
-    bin_cum_index_.push_back(std::move(cum));
+    bin_cum_index_[0].push_back(std::move(cum));
+    bin_cum_index_[1].push_back(std::move(cum_coarse));
   }
+  // one index buffer: the full meshes, then the coarse ones
+  for (auto f : coarse_first)
+    bin_first_index_[1].push_back(static_cast<std::uint32_t>(indices.size()) + f);
+  indices.insert(indices.end(), coarse.begin(), coarse.end());
   g_.GenVertexArrays(1, &vao_rocks_);
   g_.BindVertexArray(vao_rocks_);
   g_.GenBuffers(1, &vbo_rocks_);
@@ -680,29 +730,36 @@ std::int64_t OsmesaRenderer::DrawTerrain(const std::vector<TileDraw>& tiles) {
 }
 
 std::int64_t OsmesaRenderer::DrawRocks(const ConvexVolume& volume, const Eigen::Vector3d& eye_W,
-                                       double min_size_m_at_1m, double min_size_m,
-                                       int* rocks_drawn) {
+                                       const RockDetail& detail, int* rocks_drawn) {
   draw_counts_.clear();
   draw_offsets_.clear();
   std::int64_t indices = 0;
+  // diameters descend: the rocks at or above a size threshold are a prefix of the bin
+  auto prefix = [](const RockBin& bin, double threshold) {
+    return static_cast<size_t>(std::upper_bound(bin.diameter_m.begin(), bin.diameter_m.end(),
+                                                threshold,
+                                                [](double t, double d) { return d < t; }) -
+                               bin.diameter_m.begin());
+  };
+  auto emit = [&](int mesh, size_t b, size_t from, size_t to) {
+    if (to <= from) return;
+    const std::uint32_t first = bin_cum_index_[mesh][b][from];
+    const std::uint32_t count = bin_cum_index_[mesh][b][to] - first;
+    draw_counts_.push_back(static_cast<GLsizei>(count));
+    draw_offsets_.push_back(reinterpret_cast<const void*>(
+        static_cast<std::uintptr_t>(bin_first_index_[mesh][b] + first) * 4));
+    indices += count;
+  };
   for (size_t b = 0; b < bins_.size(); ++b) {
     const RockBin& bin = bins_[b];
     if (!volume.MayIntersect(bin.box_W)) continue;
-    double threshold = min_size_m;
-    if (eye_W.allFinite())
-      threshold = min_size_m_at_1m * std::sqrt(bin.box_W.squaredExteriorDistance(eye_W));
-    // diameters descend: keep the prefix at or above the threshold
-    const auto k =
-        static_cast<size_t>(std::upper_bound(bin.diameter_m.begin(), bin.diameter_m.end(),
-                                             threshold, [](double t, double d) { return d < t; }) -
-                            bin.diameter_m.begin());
-    if (k == 0) continue;
-    const std::uint32_t count = bin_cum_index_[b][k];
-    draw_counts_.push_back(static_cast<GLsizei>(count));
-    draw_offsets_.push_back(
-        reinterpret_cast<const void*>(static_cast<std::uintptr_t>(bin_first_index_[b]) * 4));
-    indices += count;
-    if (rocks_drawn) *rocks_drawn += static_cast<int>(k);
+    // perspective: thresholds grow with the distance to the bin; orthographic: fixed sizes
+    const double d = eye_W.allFinite() ? std::sqrt(bin.box_W.squaredExteriorDistance(eye_W)) : 1.0;
+    const size_t k_min = prefix(bin, detail.min_m_at_1m * d);
+    const size_t k_full = std::min(k_min, prefix(bin, detail.full_m_at_1m * d));
+    emit(0, b, 0, k_full);
+    emit(1, b, k_full, k_min);
+    if (rocks_drawn) *rocks_drawn += static_cast<int>(k_min);
   }
   if (draw_counts_.empty()) return 0;
   g_.BindVertexArray(vao_rocks_);
@@ -804,7 +861,9 @@ void OsmesaRenderer::RenderShadowMap(const Eigen::Isometry3d& X_WC, const Camera
   stats_.shadow_triangles = DrawTerrain(tiles);
   g_.UseProgram(rock_depth_.id);
   g_.UniformMatrix4fv(rock_depth_.Loc(g_, "u_view_proj"), 1, GL_FALSE, view_proj.data());
-  stats_.shadow_triangles += DrawRocks(volume, no_eye, 0.0, 2.0 * shadow_texel_m_, nullptr);
+  // rocks two texels across and up: coarse hulls below 24 texels (their shadows are blurred anyway)
+  stats_.shadow_triangles +=
+      DrawRocks(volume, no_eye, {2.0 * shadow_texel_m_, 24.0 * shadow_texel_m_}, nullptr);
   g_.Disable(GL_POLYGON_OFFSET_FILL);
 }
 
@@ -877,8 +936,9 @@ CameraImage OsmesaRenderer::Render(const Eigen::Isometry3d& X_WC, const CameraSp
                depth_row[3]);
   g_.Uniform2i(rock_.Loc(g_, "u_size"), grid_.size_x, grid_.size_y);
   g_.Uniform1f(rock_.Loc(g_, "u_res"), static_cast<float>(grid_.resolution_m));
-  stats_.triangles +=
-      DrawRocks(frustum, eye_W, settings_.rock_min_size_px / k.fx, 0.0, &stats_.rocks);
+  stats_.triangles += DrawRocks(
+      frustum, eye_W, {settings_.rock_min_size_px / k.fx, settings_.rock_full_detail_px / k.fx},
+      &stats_.rocks);
   g_.Disable(GL_CULL_FACE);
 
   g_.DepthFunc(GL_GEQUAL);
