@@ -17,15 +17,18 @@ struct Command {
 };
 
 int RunTerrain(const std::vector<std::string>& args);  // tools/cmd_terrain.cc
+int RunTraverse(const std::vector<std::string>& args);  // tools/cmd_traverse.cc
 int RunBench(const std::vector<std::string>& args);    // tools/cmd_bench.cc
 int RunPlan(const std::vector<std::string>& args);     // tools/cmd_plan.cc
 int RunWaypoints(const std::vector<std::string>& args);  // tools/cmd_waypoints.cc
-int RunDrive(const std::vector<std::string>& args);    // tools/cmd_drive.cc
-int RunScan(const std::vector<std::string>& args);     // tools/cmd_scan.cc
 int RunRender(const std::vector<std::string>& args);   // tools/cmd_render.cc
 int RunMap(const std::vector<std::string>& args);      // tools/cmd_map.cc
 int RunClassify(const std::vector<std::string>& args);  // tools/cmd_classify.cc
 int RunClassifier(const std::vector<std::string>& args);  // tools/cmd_classifier.cc
+int RunDrive(const std::vector<std::string>& args);    // tools/cmd_drive.cc
+int RunScan(const std::vector<std::string>& args);     // tools/cmd_scan.cc
+int RunSweepCommand(const std::vector<std::string>& args);   // tools/cmd_sweep.cc
+int RunReportCommand(const std::vector<std::string>& args);  // tools/cmd_report.cc
 
 /// Every subcommand, in the order `rover --help` lists them (defined in main.cc).
 const std::vector<Command>& Commands();

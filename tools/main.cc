@@ -13,14 +13,17 @@ namespace rover::tools {
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       {"terrain", "build, preview, measure and import terrain scenes", RunTerrain},
-      {"drive", "open-loop drive of the simulated rover: trajectory, hazards, energy", RunDrive},
-      {"scan", "one lidar or depth-camera scan at a pose, as a PLY point cloud", RunScan},
+      {"render", "camera images of a scene from a pose or along its route", RunRender},
       {"map", "local perception maps (obstacle, elevation, cost) at a pose", RunMap},
       {"classify", "terrain class of a camera view or image; the paper's Table I", RunClassify},
       {"classifier", "train and evaluate the onboard image classifier", RunClassifier},
-      {"render", "camera images of a scene from a pose or along its route", RunRender},
       {"plan", "one A* path across a scene (truth or satellite map), JSON and PNG", RunPlan},
       {"waypoints", "the mission waypoints of a scene (automatic from the satellite map)", RunWaypoints},
+      {"drive", "open-loop drive of the simulated rover: trajectory, hazards, energy", RunDrive},
+      {"scan", "one lidar or depth-camera scan at a pose, as a PLY point cloud", RunScan},
+      {"traverse", "one closed-loop traversal: efficient, safe, conservative or multi-mode", RunTraverse},
+      {"sweep", "a matrix of traverse runs (scenes x modes x seeds), resumable, -j or cluster jobs", RunSweepCommand},
+      {"report", "Tables II and III, mode-switch metrics and plots from run directories", RunReportCommand},
       {"bench", "benchmarks: terrain, sim, render, perception, nav, loop", RunBench},
   };
   return commands;

@@ -1,0 +1,101 @@
+// The closed loop on small scenes: outcomes come out of the simulation, never scripted.
+#include "tools/experiment_runner.h"
+
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "nav/io/json_archive.h"
+
+namespace fs = std::filesystem;
+using namespace rover;
+
+namespace {
+
+fs::path TempDir(const std::string& name) {
+  const fs::path p =
+      fs::temp_directory_path() / ("rover_run_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+// a 30 m × 14 m level plain; `rocks` adds a field of large rocks across the straight route
+std::string Scene(bool wall_of_rocks) {
+  std::string s = R"({"name": "runner-test", "size_x_m": 36, "size_y_m": 14, "resolution_m": 0.1,
+    "seed": 5, "terrain": {"height_variation_m": 0.05},
+    "start": {"x_m": 3, "y_m": 7, "yaw_rad": 0}, "goal_m": [31, 7], "waypoints_m": [[17, 7]],
+    "clear_radius_m": 3)";
+  if (wall_of_rocks)
+    s +=
+        R"(, "zones": [{"name": "boulders", "ground_class": "rocky", "min_m": [14, 0], "max_m": [20, 14],
+      "rocks": {"coverage": 0.25, "min_diameter_m": 1.2, "max_diameter_m": 1.6, "min_gap_m": 0.05}}])";
+  return s + "}";
+}
+
+}  // namespace
+
+TEST_CASE("the efficient mode drives a level plain to the goal and records the run") {
+  const fs::path dir = TempDir("flat");
+  std::ofstream(dir / "scene.json") << Scene(false);
+  tools::RunRequest req;
+  req.scene = (dir / "scene.json").string();
+  req.mode = "efficient";
+  req.out_dir = (dir / "run").string();
+  const tools::RunMetrics m = tools::RunTraverse(req);
+  CHECK(m.success);
+  CHECK(m.outcome == "success");
+  CHECK(m.hazards == 0);
+  // 28 m at up to 2 m/s: at least 14 s, and no dawdling
+  CHECK(m.time_s > 14.0);
+  CHECK(m.time_s < 30.0);
+  CHECK(m.distance_m == doctest::Approx(m.route_length_m).epsilon(0.1));
+  CHECK(m.efficient.time_s == doctest::Approx(m.time_s).epsilon(0.01));
+  CHECK(m.safe.time_s == 0.0);
+  CHECK(m.energy_wh > 0.0);
+  for (const char* f : {"metrics.json", "config.json", "trajectory.csv", "events.jsonl", "map.png"})
+    CHECK(fs::exists(dir / "run" / f));
+  const auto back =
+      nav::io::LoadJsonFile<tools::RunMetrics>((dir / "run" / "metrics.json").string());
+  CHECK(back.time_s == m.time_s);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("the efficient mode, blind, strikes rocks that the safe mode drives around") {
+  const fs::path dir = TempDir("rocks");
+  std::ofstream(dir / "scene.json") << Scene(true);
+  tools::RunRequest req;
+  req.scene = (dir / "scene.json").string();
+  req.mode = "efficient";
+  req.out_dir = (dir / "efficient").string();
+  const tools::RunMetrics blind = tools::RunTraverse(req);
+  CHECK_FALSE(blind.success);
+  CHECK(blind.outcome == "hazard");
+  CHECK(blind.rock_strikes >= 1);
+  CHECK(fs::exists(dir / "efficient" / "metrics.json"));  // a failed run is still a complete record
+  fs::remove_all(dir);
+}
+
+TEST_CASE("bad run requests are rejected before anything is written") {
+  const fs::path dir = TempDir("bad");
+  std::ofstream(dir / "scene.json") << Scene(false);
+  tools::RunRequest req;
+  req.scene = (dir / "scene.json").string();
+  req.out_dir = (dir / "run").string();
+  req.mode = "reckless";
+  CHECK_THROWS_WITH_AS(tools::RunTraverse(req), doctest::Contains("--mode"), std::invalid_argument);
+  req.mode = "multi";
+  req.classifier = "crystal-ball";
+  CHECK_THROWS_WITH_AS(tools::RunTraverse(req), doctest::Contains("--classifier"),
+                       std::invalid_argument);
+  req.classifier = "oracle";
+  std::ofstream(dir / "config.json") << R"({"runner": {"control_rate_hz": 0}})";
+  req.config_path = (dir / "config.json").string();
+  CHECK_THROWS_WITH_AS(tools::RunTraverse(req),
+                       doctest::Contains("runner.control_rate_hz: must be in [1, 100]"),
+                       std::invalid_argument);
+  CHECK_FALSE(fs::exists(dir / "run"));
+  fs::remove_all(dir);
+}

@@ -1,0 +1,606 @@
+#include "tools/experiment_runner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "nav/io/json_archive.h"
+#include "nav/map_server.h"
+#include "nav/nav_params.h"
+#include "nav/navigator.h"
+#include "nav/pose2.h"
+#include "nav/validate.h"
+#include "nav/waypoints.h"
+#include "perception/elevation_map.h"
+#include "perception/image/image_classifier.h"
+#include "perception/octomap/obstacle_mapper.h"
+#include "perception/oracle_classifier.h"
+#include "perception/traversability_cost.h"
+#include "sim/depth_camera.h"
+#include "sim/lidar.h"
+#include "sim/render/camera.h"
+#include "sim/rover_sim.h"
+#include "sim/terrain/rock_field.h"
+#include "tools/atomic_file.h"
+#include "tools/classifier_setup.h"
+#include "tools/image_io.h"
+#include "tools/nav_drawing.h"
+#include "tools/perception_setup.h"
+#include "tools/rover_model_io.h"
+#include "tools/scene_loader.h"
+#include "tools/truth_map.h"
+
+namespace rover::tools {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+void RunnerParams::Validate() const {
+  nav::CheckRange("control_rate_hz", control_rate_hz, 1.0, 100.0);
+  nav::CheckRange("obstacle_map_rate_hz", obstacle_map_rate_hz, 0.05, 20.0);
+  nav::CheckRange("elevation_map_rate_hz", elevation_map_rate_hz, 0.05, 20.0);
+  nav::CheckRange("local_map_size_m", local_map_size_m, 5.0, 200.0);
+  nav::CheckRange("image_latency_s", image_latency_s, 0.0, 60.0);
+  nav::CheckRange("geometric_latency_s", geometric_latency_s, 0.0, 60.0);
+  nav::CheckRange("oracle_latency_s", oracle_latency_s, 0.0, 60.0);
+  nav::CheckRange("goal_tolerance_m", goal_tolerance_m, 0.1, 50.0);
+  nav::CheckRange("timeout_s", timeout_s, 0.0, 1e6);
+  nav::CheckRange("stuck_end_s", stuck_end_s, 1.0, 600.0);
+}
+
+namespace {
+
+/// Everything a run's config.json may override; the resolved copy is written beside the results.
+struct RunConfig {
+  RunnerParams runner;
+  nav::NavParams nav;
+  perception::ObstacleMapParams obstacle_map;
+  perception::ElevationMapParams elevation_map;
+  perception::TraversabilityCostParams cost;
+
+  template <class A>
+  void Serialize(A* a) {
+    a->Visit("runner", &runner);
+    a->Visit("nav", &nav);
+    a->Visit("obstacle_map", &obstacle_map);
+    a->Visit("elevation_map", &elevation_map);
+    a->Visit("cost", &cost);
+  }
+  void Validate() const {
+    nav::ValidateNested("runner", runner);
+    nav::ValidateNested("nav", nav);
+    nav::ValidateNested("obstacle_map", obstacle_map);
+    nav::ValidateNested("elevation_map", elevation_map);
+    nav::ValidateNested("cost", cost);
+  }
+};
+
+enum class ClassifierKind { kNone, kImage, kVlm, kGeometric, kOracle };
+
+ClassifierKind ParseClassifier(const std::string& name) {
+  if (name == "image") return ClassifierKind::kImage;
+  if (name == "vlm") return ClassifierKind::kVlm;
+  if (name == "geometric") return ClassifierKind::kGeometric;
+  if (name == "oracle") return ClassifierKind::kOracle;
+  throw std::invalid_argument("--classifier: expected image, vlm, geometric or oracle, got '" +
+                              name + "'");
+}
+
+bool EndsRun(sim::HazardKind k) {
+  return k == sim::HazardKind::kRockStrike || k == sim::HazardKind::kRockStep ||
+         k == sim::HazardKind::kBellyContact || k == sim::HazardKind::kTipOver ||
+         k == sim::HazardKind::kOutOfMap;
+}
+
+// the sensor pose as navigation believes it: the estimated rover pose times the mount
+Eigen::Isometry3d BelievedSensorPose(const Eigen::Isometry3d& X_WR_true,
+                                     const Eigen::Isometry3d& X_WR_est,
+                                     const Eigen::Isometry3d& X_WL_true) {
+  return X_WR_est * (X_WR_true.inverse() * X_WL_true);
+}
+
+ModeSplit& SplitOf(RunMetrics& m, nav::Mode mode) {
+  return mode == nav::Mode::kEfficient ? m.efficient
+         : mode == nav::Mode::kSafe    ? m.safe
+                                       : m.conservative;
+}
+ClassExposure& ExposureOf(RunMetrics& m, nav::Mode mode) {
+  return mode == nav::Mode::kEfficient ? m.efficient_exposure
+         : mode == nav::Mode::kSafe    ? m.safe_exposure
+                                       : m.conservative_exposure;
+}
+
+/// Rocks a rover cannot climb, bucketed for the clearance metric.
+class HazardRocks {
+ public:
+  HazardRocks(const sim::TerrainModel& terrain, double min_height_m) : cell_(5.0) {
+    for (const auto& r : terrain.rocks) {
+      if (r.height_m < min_height_m) continue;
+      const Eigen::Vector2d c = r.center_W.head<2>();
+      buckets_[Key(c)].push_back({c, sim::FootprintRadius(r)});
+    }
+  }
+  /// Distance from a disc of radius `radius_m` at p to the nearest such rock's footprint circle
+  /// (negative when they overlap); +inf when none is within 20 m.
+  double Clearance(const Eigen::Vector2d& p, double radius_m) const {
+    double best = std::numeric_limits<double>::infinity();
+    const long x0 = static_cast<long>(std::floor(p.x() / cell_)),
+               y0 = static_cast<long>(std::floor(p.y() / cell_));
+    for (long dx = -4; dx <= 4; ++dx)
+      for (long dy = -4; dy <= 4; ++dy) {
+        const auto it = buckets_.find(((x0 + dx) << 32) ^ (y0 + dy));
+        if (it == buckets_.end()) continue;
+        for (const auto& [c, r] : it->second) best = std::min(best, (c - p).norm() - r - radius_m);
+      }
+    return best;
+  }
+
+ private:
+  long Key(const Eigen::Vector2d& p) const {
+    return (static_cast<long>(std::floor(p.x() / cell_)) << 32) ^
+           static_cast<long>(std::floor(p.y() / cell_));
+  }
+  double cell_;
+  std::unordered_map<long, std::vector<std::pair<Eigen::Vector2d, double>>> buckets_;
+};
+
+/// A classification requested at one time and applied when its latency has passed.
+struct PendingClassification {
+  double requested_s{0.0};
+  double apply_s{0.0};
+  std::optional<nav::TerrainClass> terrain;
+  std::string source;
+  std::string error;
+  std::optional<nav::TerrainClass> truth;
+  double latency_s{0.0};
+  int frame{-1};
+};
+
+std::string Fmt(double v, int digits = 4) {
+  std::ostringstream os;
+  os.precision(digits);
+  os << std::fixed << v;
+  return os.str();
+}
+
+const char* ClassName(std::optional<nav::TerrainClass> c) { return c ? nav::ToString(*c) : ""; }
+
+std::optional<nav::TerrainClass> ToNavClass(std::optional<sim::GroundClass> g) {
+  if (!g) return std::nullopt;
+  return static_cast<nav::TerrainClass>(static_cast<int>(*g));
+}
+
+}  // namespace
+
+RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  // --- what to run ---
+  const bool multi = req.mode == "multi";
+  std::optional<nav::Mode> fixed_mode;
+  if (!multi) {
+    fixed_mode = nav::ModeFromString(req.mode);
+    if (!fixed_mode)
+      throw std::invalid_argument("--mode: expected efficient, safe, conservative or multi, got '" +
+                                  req.mode + "'");
+  }
+  const ClassifierKind classifier = multi ? ParseClassifier(req.classifier) : ClassifierKind::kNone;
+  const sim::TerrainModel terrain = LoadTerrain(req.scene);
+  const sim::RoverModel model = LoadRoverModel(req.rover);
+
+  RunConfig cfg;
+  cfg.nav = DefaultNavParams(model);
+  const perception::RoverLimits limits = RoverLimitsFromModel(model);
+  cfg.cost.limits = limits;
+  if (fixed_mode) {
+    cfg.nav.manager.initial_mode = *fixed_mode;
+    cfg.nav.manager.allow_escalation = false;
+  }
+  if (!req.config_path.empty()) {
+    cfg = nav::io::LoadJsonFile<RunConfig>(req.config_path, cfg);
+  } else {
+    cfg.Validate();
+  }
+  const RunnerParams& rp = cfg.runner;
+
+  // --- waypoints: the scene's own, else from the satellite map ---
+  const auto& spec = terrain.spec;
+  const Eigen::Vector2d start(spec.start.x_m, spec.start.y_m);
+  std::vector<Eigen::Vector2d> waypoints;
+  if (!spec.waypoints_m.empty()) {
+    waypoints = nav::ManualWaypoints(spec.waypoints_m, spec.goal_m);
+  } else {
+    const nav::GridMap fine = ElevationWithRocks(terrain, 0.5);
+    const nav::WaypointPlan plan =
+        nav::PlanWaypoints(fine, "elevation_m", start, spec.goal_m, cfg.nav.waypoints);
+    if (plan.status != nav::PlanStatus::kFound)
+      throw std::runtime_error(req.scene +
+                               ": no waypoint route from start to goal on the satellite map");
+    waypoints = plan.waypoints_W;
+  }
+  double route_length = 0.0;
+  {
+    Eigen::Vector2d prev = start;
+    for (const auto& w : waypoints) {
+      route_length += (w - prev).norm();
+      prev = w;
+    }
+  }
+  const double timeout_s = rp.timeout_s > 0.0 ? rp.timeout_s : 4.0 * route_length / 0.5 + 120.0;
+
+  // --- the world and the navigation ---
+  sim::RoverSimParams sp;
+  sp.seed = req.seed;
+  sp.initial_mode = nav::ToString(cfg.nav.manager.initial_mode);
+  sim::RoverSim rsim(terrain, model, sp, spec.start);
+  std::mt19937_64 sensor_rng(req.seed * 0x9E3779B97F4A7C15ull + 17);
+  nav::MapServer server(Eigen::Vector2d::Zero(), terrain.grid.resolution_m, terrain.grid.size_x,
+                        terrain.grid.size_y, cfg.nav.map_server);
+  server.SetWaypoints(waypoints);
+  nav::Navigator navigator(cfg.nav);
+  perception::ObstacleMapper obstacle_mapper(cfg.obstacle_map);
+  perception::ElevationMap elevation(cfg.elevation_map);
+
+  // --- the classifier and its camera ---
+  const nav::GridMap oracle_grid = multi ? OracleGrid(terrain) : nav::GridMap{};
+  std::unique_ptr<sim::Renderer> renderer;
+  std::unique_ptr<perception::ImageClassifier> image_classifier;
+  std::unique_ptr<perception::VlmClassifier> vlm;
+  perception::GeometricClassifierParams geometric_params;
+  if (classifier == ClassifierKind::kImage)
+    image_classifier =
+        std::make_unique<perception::ImageClassifier>(perception::ImageClassifier::Load(
+            req.image_model.empty() ? DefaultImageModelDir().string() : req.image_model));
+  if (classifier == ClassifierKind::kVlm) vlm = MakeVlmClassifier(req.vlm_config, model);
+  if (classifier == ClassifierKind::kGeometric) geometric_params = LoadGeometricClassifierParams();
+  if (classifier == ClassifierKind::kImage || classifier == ClassifierKind::kVlm || req.save_frames)
+    if (multi) renderer = sim::MakeRenderer(terrain);
+
+  // --- the run directory (staged: complete or absent) ---
+  StagedDirectory staged(req.out_dir);
+  const fs::path dir = staged.path();
+  if (req.save_frames) fs::create_directories(dir / "frames");
+  std::ofstream traj(dir / "trajectory.csv");
+  std::ofstream events(dir / "events.jsonl");
+  for (std::size_t i = 0; i < kTrajectoryColumns.size(); ++i)
+    traj << (i ? "," : "") << kTrajectoryColumns[i];
+  traj << "\n";
+  auto event = [&](double t, const char* kind, json body) {
+    body["t_s"] = t;
+    body["kind"] = kind;
+    events << body.dump() << "\n";
+  };
+  {
+    json config = nav::io::ToJson(cfg);
+    config["scene"] = req.scene;
+    config["scene_spec"] = nav::io::ToJson(spec);
+    config["rover"] = RoverModelToJson(model);
+    config["mode"] = req.mode;
+    config["classifier"] = multi ? req.classifier : "none";
+    config["seed"] = req.seed;
+    config["waypoints_m"] = json::array();
+    for (const auto& w : waypoints) config["waypoints_m"].push_back({w.x(), w.y()});
+    WriteFileAtomic((dir / "config.json").string(), config.dump(2) + "\n");
+  }
+
+  RunMetrics m;
+  m.scene = req.scene;
+  m.mode = req.mode;
+  m.classifier = multi ? req.classifier : "none";
+  m.seed = req.seed;
+  m.route_length_m = route_length;
+  m.min_rock_clearance_m = std::numeric_limits<double>::infinity();
+  const HazardRocks hazard_rocks(terrain, model.suspension.max_step_m);
+  const double rover_radius = 0.5 * model.chassis.overall_width_m;
+
+  // paths driven, by mode, for map.png
+  std::vector<std::pair<nav::Mode, nav::Path2>> driven;
+  std::vector<Eigen::Vector2d> hazard_points;
+  std::optional<PendingClassification> pending;
+  std::optional<nav::TerrainClass> last_class;
+  double latency_sum = 0.0;
+  int frame_count = 0;
+
+  const double dt = 1.0 / rp.control_rate_hz;
+  double next_obstacle_s = 0.0, next_elevation_s = 0.0;
+  bool have_local = false;
+  nav::GridMap local;
+  Eigen::Vector2d last_p = rsim.truth().X_WR.translation().head<2>();
+  double last_energy = rsim.energy().total_wh();
+  double stuck_since = -1.0;
+  int tick = 0;
+
+  while (m.outcome.empty()) {
+    // physics up to the next control tick
+    const double t_target = (tick + 1) * dt;
+    ++tick;
+    if (rsim.StepTo(t_target) == sim::StepStatus::kBlowUp) {
+      m.outcome = "blowup";
+      m.failure_reason = "physics blew up: " + rsim.world().blowup_reason();
+      break;
+    }
+    const double t = rsim.time_s();
+    const sim::RoverState& truth = rsim.truth();
+    const sim::PoseEstimate& est = rsim.estimate();
+    const Eigen::Vector2d p_true = truth.X_WR.translation().head<2>();
+    const Eigen::Vector2d p_est = est.X_WR.translation().head<2>();
+    const nav::Mode mode = navigator.active_mode();
+
+    // hazards from the simulation
+    for (const auto& h : rsim.TakeNewEvents()) {
+      ++m.hazards;
+      if (h.kind == sim::HazardKind::kRockStrike || h.kind == sim::HazardKind::kRockStep)
+        ++m.rock_strikes;
+      hazard_points.push_back(h.p_W.head<2>());
+      event(h.t_s, "hazard",
+            {{"hazard_kind", sim::ToString(h.kind)},
+             {"object", h.object},
+             {"part", h.part},
+             {"magnitude", h.magnitude},
+             {"x_m", h.p_W.x()},
+             {"y_m", h.p_W.y()}});
+      if (rp.stop_on_hazard && EndsRun(h.kind) && m.outcome.empty()) {
+        m.outcome = "hazard";
+        m.failure_reason = std::string(sim::ToString(h.kind)) + " with " + h.object + " at (" +
+                           Fmt(h.p_W.x(), 1) + ", " + Fmt(h.p_W.y(), 1) + ") m";
+      }
+      if (h.kind == sim::HazardKind::kStuck && stuck_since < 0.0) stuck_since = t;
+    }
+    if (stuck_since >= 0.0 && t - stuck_since > rp.stuck_end_s && m.outcome.empty()) {
+      m.outcome = "stuck";
+      m.failure_reason =
+          "no progress for " + Fmt(t - stuck_since, 0) + " s under a non-zero command";
+    }
+
+    // metrics of the tick just driven, credited to the mode that drove it
+    {
+      const double step = (p_true - last_p).norm();
+      const double e = rsim.energy().total_wh();
+      ModeSplit& split = SplitOf(m, mode);
+      split.time_s += dt;
+      split.distance_m += step;
+      split.energy_wh += e - last_energy;
+      m.distance_m += step;
+      if (const auto c = terrain.ClassAt(p_true)) {
+        ClassExposure& x = ExposureOf(m, mode);
+        (*c == sim::GroundClass::kFlat    ? x.flat_m
+         : *c == sim::GroundClass::kRocky ? x.rocky_m
+                                          : x.challenging_m) += step;
+      }
+      last_p = p_true;
+      last_energy = e;
+      m.min_rock_clearance_m =
+          std::min(m.min_rock_clearance_m, hazard_rocks.Clearance(p_true, rover_radius));
+      if (driven.empty() || driven.back().first != mode) driven.push_back({mode, {}});
+      driven.back().second.push_back(p_true);
+    }
+    if (!m.outcome.empty()) break;
+
+    // perception for the active mode, at its rate, in the believed (estimated) frame
+    bool local_updated = false;
+    if (mode == nav::Mode::kSafe && t + 1e-9 >= next_obstacle_s) {
+      const sim::PointCloud cloud =
+          sim::ScanLidar(rsim.world(), model.lidar, truth.X_WR, t, sensor_rng);
+      obstacle_mapper.Insert(HitPoints(cloud),
+                             BelievedSensorPose(truth.X_WR, est.X_WR, cloud.X_WL));
+      const nav::GridMap grid = obstacle_mapper.Extract(est.X_WR.translation());
+      server.Merge(grid, "occupancy", nav::Mode::kSafe, t);
+      next_obstacle_s = t + 1.0 / rp.obstacle_map_rate_hz;
+      local_updated = true;
+    }
+    if (mode == nav::Mode::kConservative && t + 1e-9 >= next_elevation_s) {
+      const sim::DepthImage depth =
+          sim::RenderDepth(rsim.world(), model.depth_camera, truth.X_WR, t, sensor_rng);
+      elevation.MoveTo(p_est);
+      elevation.Update(HitPoints(depth.cloud),
+                       BelievedSensorPose(truth.X_WR, est.X_WR, depth.cloud.X_WL));
+      const nav::GridMap cost =
+          perception::ComputeTraversabilityCost(elevation.ToGridMap(), cfg.cost);
+      server.Merge(cost, "cost", nav::Mode::kConservative, t);
+      next_elevation_s = t + 1.0 / rp.elevation_map_rate_hz;
+      local_updated = true;
+    }
+
+    // classification: requested at its rate from the camera, applied after its latency
+    if (multi && !pending && navigator.manager().ClassificationDue(t)) {
+      navigator.manager().NoteClassificationRequested(t);
+      PendingClassification pc;
+      pc.requested_s = t;
+      const double yaw = nav::Yaw(nav::MakePose2(0, 0, truth.yaw_rad()));
+      const NavCamera cam = NavCameraAt(terrain, model, p_true.x(), p_true.y(), yaw);
+      perception::ClassifierResult result;
+      const auto c0 = std::chrono::steady_clock::now();
+      std::optional<sim::CameraImage> image;
+      if (classifier == ClassifierKind::kImage || classifier == ClassifierKind::kVlm) {
+        image = renderer->Render(cam.X_WC, cam.spec);
+        result = classifier == ClassifierKind::kImage
+                     ? image_classifier->Classify(ToRgbImage(*image))
+                     : vlm->Classify(ToRgbImage(*image));
+        pc.latency_s =
+            classifier == ClassifierKind::kImage
+                ? rp.image_latency_s
+                : std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
+      } else if (classifier == ClassifierKind::kOracle) {
+        result = perception::ClassifyOracle(oracle_grid, cam.view).result;
+        pc.latency_s = rp.oracle_latency_s;
+      } else {
+        // the geometric baseline maps the ground ahead with the depth camera first
+        perception::ElevationMap local_elevation(cfg.elevation_map);
+        local_elevation.MoveTo(p_est);
+        const sim::DepthImage depth =
+            sim::RenderDepth(rsim.world(), model.depth_camera, truth.X_WR, t, sensor_rng);
+        local_elevation.Update(HitPoints(depth.cloud),
+                               BelievedSensorPose(truth.X_WR, est.X_WR, depth.cloud.X_WL));
+        result = perception::ClassifyGeometric(local_elevation.ToGridMap(), p_est, geometric_params)
+                     .result;
+        pc.latency_s = rp.geometric_latency_s;
+      }
+      pc.apply_s = t + pc.latency_s;
+      if (const auto* a = std::get_if<perception::TerrainAssessment>(&result)) {
+        pc.terrain = a->terrain;
+        pc.source = a->source;
+      } else {
+        pc.error = std::get<perception::ClassifierError>(result).reason;
+      }
+      const auto oracle = perception::ClassifyOracle(oracle_grid, cam.view).result;
+      if (const auto* a = std::get_if<perception::TerrainAssessment>(&oracle))
+        pc.truth = a->terrain;
+      if (req.save_frames && image) {
+        pc.frame = frame_count++;
+        WriteImage((dir / "frames" / ("frame_" + std::to_string(pc.frame) + ".jpg")).string(),
+                   Image8{image->width, image->height, 3, image->rgb});
+      }
+      pending = pc;
+    }
+    if (pending && t + 1e-9 >= pending->apply_s) {
+      ++m.classifier_calls;
+      latency_sum += pending->latency_s;
+      m.classifier_latency_max_s = std::max(m.classifier_latency_max_s, pending->latency_s);
+      if (!pending->terrain) ++m.classifier_failures;
+      if (pending->terrain && pending->truth) {
+        ++m.classifications_scored;
+        if (*pending->terrain == *pending->truth) ++m.classifications_correct;
+      }
+      json body = {{"source", pending->source},
+                   {"latency_s", pending->latency_s},
+                   {"requested_s", pending->requested_s},
+                   {"true_class", ClassName(pending->truth)}};
+      if (pending->terrain)
+        body["terrain"] = nav::ToString(*pending->terrain);
+      else
+        body["error"] = pending->error;
+      if (pending->frame >= 0)
+        body["frame"] = "frames/frame_" + std::to_string(pending->frame) + ".jpg";
+      event(t, "classification", body);
+      if (pending->terrain) last_class = pending->terrain;
+      if (const auto ev = navigator.OnClassification(t, pending->terrain)) {
+        ++m.mode_switches;
+        event(t, "mode_switch",
+              {{"from", nav::ToString(ev->from)},
+               {"to", nav::ToString(ev->to)},
+               {"reason", nav::ToString(ev->reason)}});
+      }
+      pending.reset();
+    }
+
+    // waypoints; the run succeeds when the estimate passes the last one and the truth is there
+    if (server.AdvanceWaypoints(p_est))
+      event(t, "waypoint", {{"index", server.current_waypoint_index()}});
+    const auto waypoint = server.CurrentWaypoint();
+    m.final_goal_distance_m = (p_true - waypoints.back()).norm();
+    if (!waypoint) {
+      if (m.final_goal_distance_m <= rp.goal_tolerance_m) {
+        m.outcome = "success";
+        m.success = true;
+      } else {
+        m.outcome = "off_goal";
+        m.failure_reason = "the pose estimate reached the goal but the rover is " +
+                           Fmt(m.final_goal_distance_m, 2) + " m from it";
+      }
+      break;
+    }
+    if (t > timeout_s) {
+      m.outcome = "timeout";
+      m.failure_reason = "goal not reached within " + Fmt(timeout_s, 0) + " s";
+      break;
+    }
+
+    // the mode's local window and the map server's path check
+    const nav::Mode next_mode = navigator.manager().mode();
+    if (next_mode != nav::Mode::kEfficient && (local_updated || !have_local || next_mode != mode)) {
+      local = server.Window(p_est, rp.local_map_size_m,
+                            next_mode == nav::Mode::kSafe ? cfg.obstacle_map.resolution_m
+                                                          : cfg.elevation_map.resolution_m,
+                            next_mode);
+      have_local = true;
+      local_updated = true;
+    }
+    server.CheckPathIfDue(t, navigator.path());
+
+    nav::ModeInput in;
+    in.t_s = t;
+    in.X_WR = nav::MakePose2(p_est.x(), p_est.y(), est.yaw_rad());
+    in.speed_mps = est.v_R_mps.x();
+    in.waypoint_W = *waypoint;
+    in.final_waypoint = server.IsFinalWaypoint();
+    in.local_map = next_mode == nav::Mode::kEfficient ? nullptr : &local;
+    in.local_map_updated = local_updated;
+    in.replan_signal = server.replan_requested();
+    const nav::NavigatorOutput out = navigator.Step(in);
+    if (out.mode_output.replan_reason != nav::ReplanReason::kNone) {
+      ++m.replans;
+      server.ClearReplanRequest();
+      json body = {{"mode", nav::ToString(out.mode)},
+                   {"reason", nav::ToString(out.mode_output.replan_reason)}};
+      if (out.mode_output.plan_status) body["status"] = nav::ToString(*out.mode_output.plan_status);
+      event(t, "replan", body);
+    }
+    if (out.event) {
+      ++m.mode_switches;
+      event(t, "mode_switch",
+            {{"from", nav::ToString(out.event->from)},
+             {"to", nav::ToString(out.event->to)},
+             {"reason", nav::ToString(out.event->reason)}});
+    }
+    if (out.stopped) {
+      m.outcome = "no_path";
+      m.failure_reason = std::string("the ") + nav::ToString(out.mode) +
+                         " mode found no path and the mission stopped";
+      break;
+    }
+    rsim.SetCommand({out.cmd.v_mps, out.cmd.omega_radps});
+    rsim.SetMode(nav::ToString(navigator.active_mode()));
+
+    // one trajectory row per control tick
+    const auto power = rsim.power();
+    traj << Fmt(t, 3) << "," << Fmt(p_true.x()) << "," << Fmt(p_true.y()) << ","
+         << Fmt(truth.X_WR.translation().z()) << "," << Fmt(truth.yaw_rad()) << ","
+         << Fmt(truth.roll_rad()) << "," << Fmt(truth.pitch_rad()) << "," << Fmt(p_est.x()) << ","
+         << Fmt(p_est.y()) << "," << Fmt(est.yaw_rad()) << "," << Fmt(truth.forward_speed_mps())
+         << "," << Fmt(out.cmd.v_mps) << "," << Fmt(out.cmd.omega_radps) << ","
+         << nav::ToString(navigator.active_mode()) << "," << ClassName(last_class) << ","
+         << ClassName(ToNavClass(terrain.ClassAt(p_true))) << "," << Fmt(power.total_w(), 2) << ","
+         << Fmt(rsim.energy().total_wh()) << "," << Fmt(m.final_goal_distance_m, 2) << "\n";
+    if (progress && tick % static_cast<int>(rp.control_rate_hz) == 0)
+      progress(t, m.final_goal_distance_m, navigator.active_mode());
+  }
+  event(rsim.time_s(), "outcome", {{"outcome", m.outcome}, {"reason", m.failure_reason}});
+
+  // totals
+  m.time_s = rsim.time_s();
+  m.energy_wh = rsim.energy().total_wh();
+  m.classifier_latency_mean_s = m.classifier_calls ? latency_sum / m.classifier_calls : 0.0;
+  if (!std::isfinite(m.min_rock_clearance_m)) m.min_rock_clearance_m = -1.0;
+  m.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  m.real_time_factor = m.wall_time_s > 0 ? m.time_s / m.wall_time_s : 0.0;
+  traj.close();
+  events.close();
+
+  // map.png: the global costmap with the path coloured by mode, hazards and waypoints
+  {
+    const nav::GridMap& global = server.map();
+    const int scale = 1;
+    nav::GridMap coarse = server.Window(0.5 * global.length_m() + global.origin_W(),
+                                        std::max(global.length_m().x(), global.length_m().y()),
+                                        0.25, nav::Mode::kConservative);
+    Image8 image = CostImage(coarse, "cost", scale);
+    const Rgb colours[3] = {{40, 170, 60}, {240, 160, 20}, {210, 40, 40}};
+    for (const auto& [mode, path] : driven)
+      DrawPath(coarse, scale, path, colours[static_cast<int>(mode)], 2, &image);
+    for (const auto& w : waypoints) DrawDot(coarse, scale, w, 3, {40, 90, 220}, &image);
+    for (const auto& h : hazard_points) DrawDot(coarse, scale, h, 5, {160, 0, 160}, &image);
+    WriteImage((dir / "map.png").string(), image);
+  }
+  // metrics last: its presence marks a complete run
+  WriteFileAtomic((dir / "metrics.json").string(), nav::io::ToJson(m).dump(2) + "\n");
+  staged.Commit();
+  return m;
+}
+
+}  // namespace rover::tools
