@@ -99,17 +99,18 @@ std::vector<float> ExtractImageFeatures(const RgbImage& image) {
           const double total = px[x][0] + px[x][1] + px[x][2] + 1e-6;
           cr += px[x][0] / total;
           cg += px[x][1] / total;
-          const double m = std::hypot(dx[x], dy[x]);
+          const double m = std::sqrt(double(dx[x]) * dx[x] + double(dy[x]) * dy[x]);
           gsum += m;
           gsum2 += m * m;
           strong1 += m > 0.25;
           strong2 += m > 0.6;
           lsum += std::abs(lp[x]);
-          // gradient orientation folded to [0, π), magnitude-weighted
-          double a = std::atan2(dy[x], dx[x]);
-          if (a < 0) a += M_PI;
-          orient[std::min(kOrientationBins - 1, static_cast<int>(a / M_PI * kOrientationBins))] +=
-              m;
+          // gradient orientation folded to [0, π) in four 45° bins, magnitude-weighted
+          // (sign and magnitude comparisons instead of atan2: the same bins, far cheaper)
+          float ox = dx[x], oy = dy[x];
+          if (oy < 0 || (oy == 0 && ox < 0)) ox = -ox, oy = -oy;
+          const int bin = ox > 0 ? (oy < ox ? 0 : 1) : (oy > -ox ? 2 : 3);
+          orient[bin] += m;
           ++n;
         }
       }
