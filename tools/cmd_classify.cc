@@ -378,8 +378,8 @@ int Table1(const ParsedArgs& a) {
                                                            : std::string("–");
   };
   std::ostringstream md, csv;
-  md << "# Table I: terrain classification (" << poses_csv.size() * 0 + 12
-     << " presets × 5 survey poses)\n\n";
+  md << "# Table I: terrain classification (" << std::size(kPresets)
+     << " presets, their survey poses)\n\n";
   md << "| group | octaves | lacunarity | height var. (m) | rock coverage | rock grid num. | slope "
         "value (deg) | slope variance (deg²) |";
   csv << "scene,scene_class,octaves,lacunarity,height_variation_m,rock_coverage,"
@@ -394,7 +394,7 @@ int Table1(const ParsedArgs& a) {
     csv << ",accuracy_" << MethodName(m);
   }
   md << "\n|" << std::string("---|").c_str();
-  for (int i = 0; i < 8; ++i) md << "---|";
+  for (int i = 0; i < 7; ++i) md << "---|";
   for (Method m : methods) md << (m == Method::kGeometric ? "---|" : "---|---|---|");
   md << "\n";
   csv << "\n";
