@@ -315,6 +315,7 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
   double last_energy = rsim.energy().total_wh();
   double stuck_since = -1.0;
   int tick = 0;
+  const auto loop_wall0 = std::chrono::steady_clock::now();
 
   while (m.outcome.empty()) {
     // physics up to the next control tick
@@ -578,7 +579,8 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
   m.classifier_latency_mean_s = m.classifier_calls ? latency_sum / m.classifier_calls : 0.0;
   if (!std::isfinite(m.min_rock_clearance_m)) m.min_rock_clearance_m = -1.0;
   m.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  m.real_time_factor = m.wall_time_s > 0 ? m.time_s / m.wall_time_s : 0.0;
+  const double loop_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_wall0).count();
+  m.real_time_factor = loop_wall_s > 0 ? m.time_s / loop_wall_s : 0.0;
   traj.close();
   events.close();
 

@@ -83,7 +83,7 @@ struct RunMetrics {
   int classifications_correct{0};
   // cost of the run on this machine
   double wall_time_s{0.0};
-  double real_time_factor{0.0};      ///< simulated time / wall time
+  double real_time_factor{0.0};      ///< simulated time / wall time of the loop (loading excluded)
 
   template <class A>
   void Serialize(A* a) {
