@@ -35,9 +35,10 @@ bool IsLethalSource(float cost, const AStarParams& p) {
 }
 
 // fills `factor` (and `clearance2`, squared clearance in cells², when inflating); returns the
-// smallest factor of a passable cell (1 when none)
+// smallest factor of a passable cell (1 when none) and, in max_factor_out, the largest (>= 1)
 double ComputeFactors(const GridMap& map, const std::string& layer, const AStarParams& p,
-                      std::vector<float>* factor, std::vector<float>* clearance2) {
+                      std::vector<float>* factor, std::vector<float>* clearance2,
+                      float* max_factor_out = nullptr) {
   const auto& cost = map.layer(layer);
   const int n = map.num_cells();
   factor->resize(n);
@@ -53,8 +54,13 @@ double ComputeFactors(const GridMap& map, const std::string& layer, const AStarP
       if ((*clearance2)[i] <= r2) (*factor)[i] = -1.0f;
   }
   float min_factor = std::numeric_limits<float>::infinity();
+  float max_factor = 1.0f;
   for (int i = 0; i < n; ++i)
-    if ((*factor)[i] >= 0.0f) min_factor = std::min(min_factor, (*factor)[i]);
+    if ((*factor)[i] >= 0.0f) {
+      min_factor = std::min(min_factor, (*factor)[i]);
+      max_factor = std::max(max_factor, (*factor)[i]);
+    }
+  if (max_factor_out) *max_factor_out = max_factor;
   return std::isfinite(min_factor) ? min_factor : 1.0;
 }
 
@@ -115,7 +121,8 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
 
   // per-cell factors, inflation included
   std::vector<float> clearance2;
-  const double min_factor = ComputeFactors(map, layer, params, &factor_, &clearance2);
+  float max_factor = 1.0f;
+  const double min_factor = ComputeFactors(map, layer, params, &factor_, &clearance2, &max_factor);
   const int start = map.Index(*start_cell);
   if (factor_[start] < 0.0f) {
     const float raw = RawFactor(map.layer(layer)[start], params);
@@ -179,7 +186,9 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
     const auto add_border = [&](int ix, int iy) {
       const int i = map.Index(ix, iy);
       if (factor_[i] < 0.0f || terminal_[i] >= 0.0f) return;
-      terminal_[i] = static_cast<float>(min_factor * (map.CenterOf({ix, iy}) - goal_W).norm());
+      // the remainder priced pessimistically: the border facing the goal wins unless reaching it
+      // costs more than the detour saves (admissible: the heuristic uses the smallest factor)
+      terminal_[i] = static_cast<float>(max_factor * (map.CenterOf({ix, iy}) - goal_W).norm());
       goal_cells.push_back(i);
     };
     for (int ix = 0; ix < sx; ++ix) {
