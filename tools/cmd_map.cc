@@ -55,6 +55,8 @@ constexpr const char* kUsage =
     "  --turns N              scan at N headings turning in place (default 1 for the lidar, 4\n"
     "                         for the depth camera: its 87 deg field of view covers the circle)\n"
     "  --scans N              clouds per heading (default 1)\n"
+    "  --approach M           also scan every 0.2 m along the last M metres driven straight to\n"
+    "                         the pose (what a map holds on arrival; default 0)\n"
     "  --seed N               sensor noise seed (default 1)\n"
     "  --classifier FILE      geometric classifier thresholds (default\n"
     "                         assets/perception/geometric_classifier.json)\n"
@@ -72,6 +74,7 @@ struct MapRequest {
   RangeSensor sensor{RangeSensor::kLidar};
   int turns{1};
   int scans{1};
+  double approach_m{0.0};
   std::uint64_t seed{1};
   std::string classifier_path;
   std::string out;
@@ -106,6 +109,9 @@ MapRequest ParseRequest(const ParsedArgs& a) {
   if (r.turns < 1 || r.turns > 36) throw UsageError("--turns: must be in [1, 36]");
   r.scans = a.GetInt("--scans", 1);
   if (r.scans < 1 || r.scans > 100) throw UsageError("--scans: must be in [1, 100]");
+  r.approach_m = a.GetDouble("--approach", 0.0);
+  if (!(r.approach_m >= 0.0 && r.approach_m <= 50.0))
+    throw UsageError("--approach: must be in [0, 50] m");
   const int seed = a.GetInt("--seed", 1);
   if (seed < 0) throw UsageError("--seed: must be >= 0");
   r.seed = static_cast<std::uint64_t>(seed);
@@ -232,6 +238,13 @@ std::string GridCsv(const nav::GridMap& grid) {
   return os.str();
 }
 
+// The radius of a rock's footprint at its widest (irregular hulls reach past the mean diameter).
+double OuterRadius(const sim::Rock& rock) {
+  double r = 0.5 * rock.diameter_m;
+  for (const auto& v : rock.footprint_R) r = std::max(r, v.norm());
+  return r;
+}
+
 // Rocks within 10 m taller than the hazard height: marked when an occupied cell overlaps the
 // footprint; occupied cells not overlapping any rock, pit, crack or crater rim are false.
 nlohmann::json ObstacleTruth(const sim::TerrainModel& terrain, const nav::GridMap& grid,
@@ -250,7 +263,7 @@ nlohmann::json ObstacleTruth(const sim::TerrainModel& terrain, const nav::GridMa
   for (const auto& rock : terrain.rocks) {
     const Eigen::Vector2d c = rock.center_W.head<2>();
     if ((c - p_WR).norm() > 10.0 || rock.height_m <= hazard_height_m) continue;
-    const bool hit = overlaps(c, 0.5 * rock.diameter_m);
+    const bool hit = overlaps(c, OuterRadius(rock));
     ++tall;
     marked += hit;
     rocks.push_back({{"id", rock.id},
@@ -263,6 +276,7 @@ nlohmann::json ObstacleTruth(const sim::TerrainModel& terrain, const nav::GridMa
   // an occupied cell is explained by any rock (any height: the plane fit sees its flank), pit,
   // crack or crater near it
   int known = 0, occupied = 0, unexplained = 0;
+  nlohmann::json unexplained_cells = nlohmann::json::array();
   for (int i = 0; i < grid.num_cells(); ++i) {
     if (occ[i] == nav::kUnknownCost) continue;
     ++known;
@@ -272,7 +286,7 @@ nlohmann::json ObstacleTruth(const sim::TerrainModel& terrain, const nav::GridMa
     bool explained = false;
     for (const auto& rock : terrain.rocks)
       explained =
-          explained || (rock.center_W.head<2>() - c).norm() <= 0.5 * rock.diameter_m + half_diag;
+          explained || (rock.center_W.head<2>() - c).norm() <= OuterRadius(rock) + half_diag;
     for (const auto& pit : terrain.pits)
       explained = explained || (pit.center_m - c).norm() <= 0.5 * pit.diameter_m + half_diag;
     for (const auto& crater : terrain.craters)
@@ -284,7 +298,17 @@ nlohmann::json ObstacleTruth(const sim::TerrainModel& terrain, const nav::GridMa
             std::clamp((c - a).dot(b - a) / std::max(1e-12, (b - a).squaredNorm()), 0.0, 1.0);
         explained = (a + t * (b - a) - c).norm() <= 0.5 * crack.width_m + half_diag;
       }
-    unexplained += !explained;
+    if (!explained) {
+      ++unexplained;
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const auto& rock : terrain.rocks)
+        nearest = std::min(nearest, (rock.center_W.head<2>() - c).norm() - OuterRadius(rock));
+      unexplained_cells.push_back({{"x_m", c.x()},
+                                   {"y_m", c.y()},
+                                   {"rise_m", Number(grid.layer("rise_m")[i])},
+                                   {"sink_m", Number(grid.layer("sink_m")[i])},
+                                   {"nearest_rock_edge_m", nearest}});
+    }
   }
   nlohmann::json j;
   j["hazard_height_m"] = hazard_height_m;
@@ -296,6 +320,7 @@ nlohmann::json ObstacleTruth(const sim::TerrainModel& terrain, const nav::GridMa
   j["unexplained_occupied_cells"] = unexplained;
   j["false_occupied_fraction"] = known > 0 ? double(unexplained) / known : 0.0;
   j["rocks"] = std::move(rocks);
+  j["unexplained_cells"] = std::move(unexplained_cells);
   return j;
 }
 
@@ -321,6 +346,7 @@ int RunMap(const std::vector<std::string>& args) {
   const ParsedArgs a = ParseArgs(args, {{"--pose"},
                                         {"--kind"},
                                         {"--sensor"},
+                                        {"--approach"},
                                         {"--turns"},
                                         {"--scans"},
                                         {"--seed"},
@@ -347,8 +373,14 @@ int RunMap(const std::vector<std::string>& args) {
                          sim::Pose2Spec{req.x_m, req.y_m, req.yaw_rad});
   const Eigen::Isometry3d X_WR = world.state().X_WR;
   std::mt19937_64 rng(req.seed);
-  const std::vector<SensorCloud> clouds =
-      ScanAtPose(world, model, X_WR, req.sensor, req.turns, req.scans, rng);
+  std::vector<SensorCloud> clouds;
+  for (const auto& X : ApproachPoses(terrain, X_WR, req.approach_m, 0.2)) {
+    // on the way in one cloud per pose; the full set of headings at the pose itself
+    const bool last = X.translation() == X_WR.translation();
+    for (auto& c :
+         ScanAtPose(world, model, X, req.sensor, last ? req.turns : 1, last ? req.scans : 1, rng))
+      clouds.push_back(std::move(c));
+  }
 
   const perception::RoverLimits limits = RoverLimitsFromModel(model);
   perception::ObstacleMapParams obstacle_params;
@@ -400,6 +432,7 @@ int RunMap(const std::vector<std::string>& args) {
                                                             : nav::io::ToJson(model.depth_camera);
   config["turns"] = req.turns;
   config["scans"] = req.scans;
+  config["approach_m"] = req.approach_m;
   config["seed"] = req.seed;
   config["rover_limits"] = nav::io::ToJson(limits);
   config["obstacle_map"] = nav::io::ToJson(obstacle_params);

@@ -52,6 +52,26 @@ std::vector<SensorCloud> ScanAtPose(const sim::World& world, const sim::RoverMod
   return clouds;
 }
 
+std::vector<Eigen::Isometry3d> ApproachPoses(const sim::TerrainModel& terrain,
+                                             const Eigen::Isometry3d& X_WR, double distance_m,
+                                             double step_m) {
+  std::vector<Eigen::Isometry3d> poses;
+  const Eigen::Vector3d p = X_WR.translation();
+  Eigen::Vector3d heading = X_WR.linear().col(0);
+  heading.z() = 0.0;
+  if (heading.norm() < 1e-9 || step_m <= 0.0) return {X_WR};
+  heading.normalize();
+  const double clearance = p.z() - terrain.HeightAt(p.head<2>());
+  const int n = static_cast<int>(std::floor(distance_m / step_m + 1e-9));
+  for (int k = n; k >= 0; --k) {
+    Eigen::Isometry3d X = X_WR;
+    const Eigen::Vector2d xy = p.head<2>() - k * step_m * heading.head<2>();
+    X.translation() = Eigen::Vector3d(xy.x(), xy.y(), terrain.HeightAt(xy) + clearance);
+    poses.push_back(X);
+  }
+  return poses;
+}
+
 perception::GeometricClassifierParams LoadGeometricClassifierParams(const std::string& path) {
   const std::string file =
       path.empty() ? (AssetsDir() / "perception" / "geometric_classifier.json").string() : path;

@@ -40,6 +40,14 @@ std::vector<SensorCloud> ScanAtPose(const sim::World& world, const sim::RoverMod
                                     const Eigen::Isometry3d& X_WR, RangeSensor sensor, int turns,
                                     int scans, std::mt19937_64& rng);
 
+/// Rover poses approaching X_WR: every step_m along the last distance_m of a straight drive
+/// on its heading, ending at X_WR itself (the scans a map has accumulated when the rover
+/// arrives). Heights follow the terrain under each pose; the attitude is X_WR's.
+/// distance_m = 0 gives {X_WR}.
+std::vector<Eigen::Isometry3d> ApproachPoses(const sim::TerrainModel& terrain,
+                                             const Eigen::Isometry3d& X_WR, double distance_m,
+                                             double step_m);
+
 /// assets/perception/geometric_classifier.json (or `path` when not empty), unknown keys rejected.
 /// @throws std::invalid_argument / std::runtime_error "file: field: what is wrong".
 perception::GeometricClassifierParams LoadGeometricClassifierParams(const std::string& path = "");
