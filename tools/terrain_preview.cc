@@ -414,6 +414,17 @@ Image8 RenderTerrainPreview(const sim::TerrainModel& t, const PreviewOptions& op
     Label(img, "goal", cv::Point(cvRound(g.x) - 18, cvRound(g.y) + 30), kGoal, 0.5);
   }
 
+  // overlays end at the map's edge: clear what spilled over it
+  {
+    const cv::Rect m(f.x0, f.y0, f.width, f.height);
+    cv::rectangle(img, cv::Rect(0, 0, img.cols, m.y), kBackground, cv::FILLED);
+    cv::rectangle(img, cv::Rect(0, m.y, m.x, m.height), kBackground, cv::FILLED);
+    cv::rectangle(img, cv::Rect(m.x + m.width, m.y, img.cols - m.x - m.width, m.height),
+                  kBackground, cv::FILLED);
+    cv::rectangle(img, cv::Rect(0, m.y + m.height, img.cols, img.rows - m.y - m.height),
+                  kBackground, cv::FILLED);
+  }
+
   // scale bar (lower left of the map) and north arrow (upper right)
   {
     const double bar_m = NiceLength(0.2 * std::min(f.width, 1200) / f.px_per_m);
@@ -445,6 +456,7 @@ Image8 RenderTerrainPreview(const sim::TerrainModel& t, const PreviewOptions& op
         std::to_string(t.rocks.size()) + " rocks, " + std::to_string(t.craters.size()) +
         " craters, " + std::to_string(t.pits.size()) + " pits, " + std::to_string(t.cracks.size()) +
         " cracks, " + std::to_string(zones_text) + " zones";
+    title += std::string("   ground outside zones: ") + sim::ToString(spec.ground_class);
     if (spec.base_dem) title += "   on a DEM";
     Text(img, title, cv::Point(kMargin, 27), 0.62, kWhite, 1);
   }
