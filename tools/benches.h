@@ -18,9 +18,9 @@ struct Bench {
 
 int BenchTerrain(const std::vector<std::string>& args);  // tools/bench_terrain.cc
 int BenchNav(const std::vector<std::string>& args);      // tools/bench_nav.cc
-int BenchSim(const std::vector<std::string>& args);      // tools/bench_sim.cc
 int BenchRender(const std::vector<std::string>& args);   // tools/bench_render.cc
 int BenchPerception(const std::vector<std::string>& args);  // tools/bench_perception.cc
+int BenchSim(const std::vector<std::string>& args);      // tools/bench_sim.cc
 
 /// Every benchmark (defined in cmd_bench.cc).
 const std::vector<Bench>& Benches();

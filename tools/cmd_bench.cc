@@ -12,8 +12,8 @@ namespace rover::tools {
 const std::vector<Bench>& Benches() {
   static const std::vector<Bench> benches = {
       {"terrain", "terrain generation time for the mixed scene at 0.1 m", BenchTerrain},
-      {"nav", "A* on 200², 400², 2000² cost grids; B-spline, smoothing, pure pursuit", BenchNav},
       {"sim", "physics RTF, lidar/depth rays/s vs Bullet rayTest, peak memory (mixed)", BenchSim},
+      {"nav", "A* on 200², 400², 2000² cost grids; B-spline, smoothing, pure pursuit", BenchNav},
       {"render", "camera frame time (640×480, shadows) on the mixed scene", BenchRender},
       {"perception", "obstacle map (vs naive OctoMap), elevation map, costmap update times", BenchPerception},
   };

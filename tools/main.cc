@@ -24,7 +24,7 @@ const std::vector<Command>& Commands() {
       {"traverse", "one closed-loop traversal: efficient, safe, conservative or multi-mode", RunTraverse},
       {"sweep", "a matrix of traverse runs (scenes x modes x seeds), resumable, -j or cluster jobs", RunSweepCommand},
       {"report", "Tables II and III, mode-switch metrics and plots from run directories", RunReportCommand},
-      {"bench", "benchmarks: terrain, sim, render, perception, nav, loop", RunBench},
+      {"bench", "benchmarks: terrain, sim, render, perception, nav", RunBench},
   };
   return commands;
 }

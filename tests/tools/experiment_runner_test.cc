@@ -63,7 +63,7 @@ TEST_CASE("the efficient mode drives a level plain to the goal and records the r
   fs::remove_all(dir);
 }
 
-TEST_CASE("the efficient mode, blind, strikes rocks that the safe mode drives around") {
+TEST_CASE("the efficient mode, blind, strikes a field of boulders across its route") {
   const fs::path dir = TempDir("rocks");
   std::ofstream(dir / "scene.json") << Scene(true);
   tools::RunRequest req;
