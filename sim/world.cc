@@ -299,10 +299,15 @@ void World::Impl::BuildRocks() {
     for (int i = 0; i < planes.size(); ++i) planes[i][3] += static_cast<btScalar>(kMargin);
     btGeometryUtil::getVerticesFromPlaneEquations(planes, shrunk);
     body.shape = std::make_unique<btConvexHullShape>();
-    const auto& use = shrunk.size() >= 4 ? shrunk : verts;
+    // Bullet's plane intersection can return far-off vertices for nearly parallel faces of
+    // thin hulls (seen: a 0.24 m rock reaching 2.3 m); such a shrunk hull is not used
+    bool shrunk_ok = shrunk.size() >= 4;
+    for (int i = 0; i < shrunk.size() && shrunk_ok; ++i)
+      shrunk_ok = bt::ToEigen(shrunk[i]).norm() <= body.radius_m + 1e-6;
+    const auto& use = shrunk_ok ? shrunk : verts;
     for (int i = 0; i < use.size(); ++i) body.shape->addPoint(use[i], false);
     body.shape->recalcLocalAabb();
-    body.shape->setMargin(static_cast<btScalar>(shrunk.size() >= 4 ? kMargin : 0.0));
+    body.shape->setMargin(static_cast<btScalar>(shrunk_ok ? kMargin : 0.0));
     body.object = std::make_unique<btCollisionObject>();
     body.object->setCollisionShape(body.shape.get());
     body.object->setWorldTransform(btTransform(btQuaternion::getIdentity(), bt::ToBt(mean)));
