@@ -34,10 +34,16 @@ StagedDirectory::StagedDirectory(const fs::path& final_path) : final_(final_path
   const fs::path parent = final_.has_parent_path() ? final_.parent_path() : fs::path(".");
   std::error_code ec;
   fs::create_directories(parent, ec);
-  staging_ = parent / ("." + final_.filename().string() + ".staging-" + std::to_string(::getpid()));
+  // appended piecewise: GCC 12 warns falsely (-Wrestrict) on "literal" + std::string temporaries
+  std::string name = ".";
+  name += final_.filename().string();
+  name += ".staging-";
+  name += std::to_string(::getpid());
+  staging_ = parent / name;
   fs::remove_all(staging_, ec);
   if (!fs::create_directories(staging_, ec) || ec)
-    throw std::runtime_error(final_.string() + ": cannot create a directory here (" + ec.message() + ")");
+    throw std::runtime_error(final_.string() + ": cannot create a directory here (" + ec.message() +
+                             ")");
 }
 
 StagedDirectory::~StagedDirectory() {

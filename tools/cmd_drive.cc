@@ -146,12 +146,22 @@ int RunDrive(const std::vector<std::string>& args) {
     const sim::PoseEstimate& e = sim.estimate();
     const Eigen::Vector3d p = s.X_WR.translation(), q = e.X_WR.translation();
     std::string r = Fmt(s.t_s);
-    for (double v :
-         {p.x(), p.y(), p.z(), s.roll_rad(), s.pitch_rad(), s.yaw_rad(), q.x(), q.y(), q.z(),
-          e.yaw_rad(), s.forward_speed_mps(), s.w_W.z(), s.command.v_mps, s.command.yaw_rate_radps})
-      r += "," + Fmt(v);
-    for (const auto& w : s.wheels) r += "," + Fmt(w.slip);
-    r += "," + Fmt(sim.power().total_w()) + "," + Fmt(sim.energy().total_wh()) + "\n";
+    for (double v : {p.x(), p.y(), p.z(), s.roll_rad(), s.pitch_rad(), s.yaw_rad(), q.x(), q.y(),
+                     q.z(), e.yaw_rad(), s.forward_speed_mps(), s.w_W.z(), s.command.v_mps,
+                     s.command.yaw_rate_radps}) {
+      r += ',';
+      r += Fmt(v);
+    }
+    for (const auto& w : s.wheels) {
+      r += ',';
+      r += Fmt(w.slip);
+    }
+    // appended piecewise: GCC 12 warns falsely (-Wrestrict) on "," + std::string temporaries
+    r += ',';
+    r += Fmt(sim.power().total_w());
+    r += ',';
+    r += Fmt(sim.energy().total_wh());
+    r += '\n';
     csv += r;
   };
 

@@ -69,7 +69,8 @@ std::string TrajectoryCsv(
     const std::vector<std::tuple<double, double, std::string, std::string>>& rows) {
   std::string s;
   for (std::size_t i = 0; i < kTrajectoryColumns.size(); ++i) {
-    s += (i ? "," : "") + std::string(kTrajectoryColumns[i]);
+    if (i) s += ',';
+    s += kTrajectoryColumns[i];
   }
   s += "\n";
   for (const auto& [t, x, mode, cls] : rows) {
