@@ -317,6 +317,22 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
   int tick = 0;
   const auto loop_wall0 = std::chrono::steady_clock::now();
 
+  // one depth-camera scan fused into an elevation map, in the frame navigation believes in
+  auto fuse_depth = [&](perception::ElevationMap* map, double t, const sim::RoverState& truth,
+                        const sim::PoseEstimate& est) {
+    const sim::DepthImage depth =
+        sim::RenderDepth(rsim.world(), model.depth_camera, truth.X_WR, t, sensor_rng);
+    map->MoveTo(est.X_WR.translation().head<2>());
+    map->Update(HitPoints(depth.cloud), BelievedSensorPose(truth.X_WR, est.X_WR, depth.cloud.X_WL));
+  };
+  auto record_switch = [&](double t, const nav::ModeEvent& ev) {
+    ++m.mode_switches;
+    event(t, "mode_switch",
+          {{"from", nav::ToString(ev.from)},
+           {"to", nav::ToString(ev.to)},
+           {"reason", nav::ToString(ev.reason)}});
+  };
+
   while (m.outcome.empty()) {
     // physics up to the next control tick
     const double t_target = (tick + 1) * dt;
@@ -396,11 +412,7 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
       local_updated = true;
     }
     if (mode == nav::Mode::kConservative && t + 1e-9 >= next_elevation_s) {
-      const sim::DepthImage depth =
-          sim::RenderDepth(rsim.world(), model.depth_camera, truth.X_WR, t, sensor_rng);
-      elevation.MoveTo(p_est);
-      elevation.Update(HitPoints(depth.cloud),
-                       BelievedSensorPose(truth.X_WR, est.X_WR, depth.cloud.X_WL));
+      fuse_depth(&elevation, t, truth, est);
       const nav::GridMap cost =
           perception::ComputeTraversabilityCost(elevation.ToGridMap(), cfg.cost);
       server.Merge(cost, "cost", nav::Mode::kConservative, t);
@@ -413,8 +425,7 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
       navigator.manager().NoteClassificationRequested(t);
       PendingClassification pc;
       pc.requested_s = t;
-      const double yaw = nav::Yaw(nav::MakePose2(0, 0, truth.yaw_rad()));
-      const NavCamera cam = NavCameraAt(terrain, model, p_true.x(), p_true.y(), yaw);
+      const NavCamera cam = NavCameraAt(terrain, model, p_true.x(), p_true.y(), truth.yaw_rad());
       perception::ClassifierResult result;
       const auto c0 = std::chrono::steady_clock::now();
       std::optional<sim::CameraImage> image;
@@ -433,11 +444,7 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
       } else {
         // the geometric baseline maps the ground ahead with the depth camera first
         perception::ElevationMap local_elevation(cfg.elevation_map);
-        local_elevation.MoveTo(p_est);
-        const sim::DepthImage depth =
-            sim::RenderDepth(rsim.world(), model.depth_camera, truth.X_WR, t, sensor_rng);
-        local_elevation.Update(HitPoints(depth.cloud),
-                               BelievedSensorPose(truth.X_WR, est.X_WR, depth.cloud.X_WL));
+        fuse_depth(&local_elevation, t, truth, est);
         result = perception::ClassifyGeometric(local_elevation.ToGridMap(), p_est, geometric_params)
                      .result;
         pc.latency_s = rp.geometric_latency_s;
@@ -480,13 +487,7 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
         body["frame"] = "frames/frame_" + std::to_string(pending->frame) + ".jpg";
       event(t, "classification", body);
       if (pending->terrain) last_class = pending->terrain;
-      if (const auto ev = navigator.OnClassification(t, pending->terrain)) {
-        ++m.mode_switches;
-        event(t, "mode_switch",
-              {{"from", nav::ToString(ev->from)},
-               {"to", nav::ToString(ev->to)},
-               {"reason", nav::ToString(ev->reason)}});
-      }
+      if (const auto ev = navigator.OnClassification(t, pending->terrain)) record_switch(t, *ev);
       pending.reset();
     }
 
@@ -542,13 +543,7 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
       if (out.mode_output.plan_status) body["status"] = nav::ToString(*out.mode_output.plan_status);
       event(t, "replan", body);
     }
-    if (out.event) {
-      ++m.mode_switches;
-      event(t, "mode_switch",
-            {{"from", nav::ToString(out.event->from)},
-             {"to", nav::ToString(out.event->to)},
-             {"reason", nav::ToString(out.event->reason)}});
-    }
+    if (out.event) record_switch(t, *out.event);
     if (out.stopped) {
       m.outcome = "no_path";
       m.failure_reason = std::string("the ") + nav::ToString(out.mode) +
@@ -579,7 +574,8 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
   m.classifier_latency_mean_s = m.classifier_calls ? latency_sum / m.classifier_calls : 0.0;
   if (!std::isfinite(m.min_rock_clearance_m)) m.min_rock_clearance_m = -1.0;
   m.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  const double loop_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_wall0).count();
+  const double loop_wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_wall0).count();
   m.real_time_factor = loop_wall_s > 0 ? m.time_s / loop_wall_s : 0.0;
   traj.close();
   events.close();
