@@ -15,7 +15,7 @@
 /// Locomotion: six wheels with all-wheel steering about one instantaneous centre of rotation
 /// (the corner wheels steer, the middle wheels are fixed in heading, as on MSL and Mars 2020;
 /// see WheelSteering in world.cc). Chosen over skid steering because (a) a skid-steered
-/// 2.7 m × 2.8 m wheelbase × track is nearly square, so turning would scrub every wheel sideways
+/// 2.5 m × 2.8 m wheelbase × track is nearly square, so turning would scrub every wheel sideways
 /// at a large energy cost and with a turn radius set by soil friction rather than by the command;
 /// (b) steered wheels roll without lateral scrub, so the commanded (v, ω) gives the turn radius
 /// v/ω and the measured slip is the soil's, not the steering scheme's.
@@ -57,10 +57,12 @@ struct ChassisParams {
 /// Wheels and where they sit. Wheel i: 0 front-left, 1 front-right, 2 middle-left,
 /// 3 middle-right, 4 rear-left, 5 rear-right.
 struct WheelParams {
-  double radius_m{0.30};       ///< a little above M2020's 0.263 m for a 10 % larger rover
+  double radius_m{0.40};       ///< the Lunar Roving Vehicle's 0.41 m: a 3.3 m rover on 0.26 m
+                               ///< (M2020) wheels could climb only 0.22 m, below the 0.23 m
+                               ///< rocks of the paper's flat ground
   double width_m{0.40};        ///< MSL's wheel width
   double track_m{2.8};         ///< lateral distance of wheel centres: envelope 3.2 m − one width
-  double wheelbase_m{2.7};     ///< front-to-rear axle distance: envelope 3.3 m − one diameter
+  double wheelbase_m{2.5};     ///< front-to-rear axle distance: envelope 3.3 m − one diameter
   double middle_x_m{0.0};      ///< x of the middle axle in R (0 = midway)
   double inertia_kgm2{2.0};    ///< wheel + gearbox inertia reflected to the wheel axle
   double max_steer_deg{90.0};  ///< corner-wheel steering range ± (MSL steers ±90° for point turns)
@@ -90,11 +92,11 @@ struct WheelParams {
 /// per wheel, the part of the wheel (at rest) that lies higher than max_step_m above its
 /// bottom, so a taller face meets it and stops, deflects or tips the rover.
 struct SuspensionParams {
-  double max_step_m{0.25};       ///< highest step a wheel can climb, < radius (= upward travel).
+  double max_step_m{0.33};       ///< highest step a wheel can climb, < radius (= upward travel).
                                  ///< MSL is rated for 0.65 m with its rocker-bogie; an
                                  ///< independent spring per wheel is credited 0.83 wheel radii
   double droop_m{0.30};          ///< downward travel below the rest position
-  double stiffness_npm{4000.0};  ///< ≈ 1.6× the static wheel load (618 N) per 0.25 m
+  double stiffness_npm{4000.0};  ///< ≈ 1.6× the static wheel load (618 N) per 0.33 m
   double damping_nspm{1500.0};   ///< ≈ 0.6 of critical for a sixth of the mass
   double max_force_n{3000.0};    ///< ≈ 5× the static wheel load at Mars gravity (Bullet's 6000 N
                                  ///< default is a terrestrial car's)
@@ -112,9 +114,9 @@ struct SuspensionParams {
 
 /// Drive motors (one per wheel) and the command limits.
 struct DriveParams {
-  double max_torque_nm{150.0};            ///< per wheel at the axle: 6 × 150 / 0.3 = 3000 N pulls
-                                          ///< 1 t up 50° in Mars gravity (traction limits first)
-  double max_wheel_speed_radps{8.0};      ///< 2.4 m/s at 0.3 m; the paper drives at up to 2 m/s
+  double max_torque_nm{150.0};            ///< per wheel at the axle: 6 × 150 / 0.4 = 2250 N pulls
+                                          ///< 1 t up 37° in Mars gravity (traction limits first)
+  double max_wheel_speed_radps{8.0};      ///< 3.2 m/s at 0.4 m; the paper drives at up to 2 m/s
   double speed_gain_nm_per_radps{400.0};  ///< proportional wheel-speed servo gain
   double motor_efficiency{0.70};  ///< gearmotor electrical → mechanical (brushless + planetary)
   double copper_loss_w_per_nm2{0.002};  ///< I²R loss per wheel = this × torque² (30 W at 120 N·m)
