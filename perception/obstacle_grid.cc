@@ -57,6 +57,11 @@ void ObstacleMapParams::Validate() const {
   nav::CheckThat(min_range_m < max_range_m, "min_range_m", "must be < max_range_m");
   nav::CheckRange("hazard_height_m", hazard_height_m, 1e-3, 10.0);
   nav::CheckRange("hazard_depth_m", hazard_depth_m, 1e-3, 10.0);
+  nav::CheckRange("body_clearance_m", body_clearance_m, 1e-3, 10.0);
+  nav::CheckThat(body_clearance_m > hazard_height_m, "body_clearance_m",
+                 "must be > hazard_height_m (got " + std::to_string(body_clearance_m) + " and " +
+                     std::to_string(hazard_height_m) + ")");
+  nav::CheckRange("step_occupancy", step_occupancy, 1, 99);
   nav::CheckRange("ground_window_m", ground_window_m, resolution_m, 100.0);
   nav::CheckRange("ground_inlier_min_m", ground_inlier_min_m, 1e-4, 10.0);
   nav::CheckRange("min_hazard_columns", min_hazard_columns, 1, 10000);
@@ -145,7 +150,7 @@ void ExtractObstacles(const std::vector<float>& surface_m, const std::vector<flo
       const double slope_x = abc[1] / res, slope_y = abc[2] / res;  // dz per metre
       double max_rise = -std::numeric_limits<double>::infinity();
       double max_sink = -std::numeric_limits<double>::infinity();
-      int hazard_columns = 0;
+      int step_columns = 0, lethal_columns = 0;
       for (int fy = cy * fine; fy < (cy + 1) * fine; ++fy) {
         for (int fx = cx * fine; fx < (cx + 1) * fine; ++fx) {
           const float z = surface_m[fy * fx_size + fx];
@@ -159,14 +164,18 @@ void ExtractObstacles(const std::vector<float>& surface_m, const std::vector<flo
           const double d = std::isfinite(z_bottom) ? plane - z_bottom : -r;
           max_rise = std::max(max_rise, r);
           max_sink = std::max(max_sink, d);
-          if (r > params.hazard_height_m || d > params.hazard_depth_m) ++hazard_columns;
+          const bool lethal = r > params.body_clearance_m || d > params.hazard_depth_m;
+          lethal_columns += lethal;
+          step_columns += lethal || r > params.hazard_height_m;
         }
       }
       ground[index] = static_cast<float>(abc[0]);
       rise[index] = static_cast<float>(std::max(0.0, max_rise));
       sink[index] = static_cast<float>(std::max(0.0, max_sink));
-      occupancy[index] =
-          hazard_columns >= params.min_hazard_columns ? nav::kLethalCost : nav::kFreeCost;
+      occupancy[index] = lethal_columns >= params.min_hazard_columns ? nav::kLethalCost
+                         : step_columns >= params.min_hazard_columns
+                             ? static_cast<float>(params.step_occupancy)
+                             : nav::kFreeCost;
     }
   }
 }

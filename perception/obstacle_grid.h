@@ -12,11 +12,18 @@
 ///     around the cell, robustly: least squares, then refitted (3 times) on the medians within
 ///     max(2.5·1.4826·MAD, ground_inlier_min_m) of the plane, so rocks and pits covering less
 ///     than half of the window do not bend it;
-///  3. the cell is occupied (100) when at least min_hazard_columns of its fine columns rise
-///     (top) more than hazard_height_m above that plane or sink (bottom) more than
-///     hazard_depth_m below it;
+///  3. two levels of occupancy, because the rover can straddle between its wheels a rock lower
+///     than its belly:
+///      - 100 ("nothing of the rover may pass over this"): at least min_hazard_columns of its
+///        fine columns rise (top) more than body_clearance_m above that plane, or sink
+///        (bottom) more than hazard_depth_m below it (pits are always 100);
+///      - step_occupancy (default 90, "a wheel must not touch this"): otherwise, at least
+///        min_hazard_columns of its fine columns rise more than hazard_height_m (the wheels'
+///        climbable step) above the plane;
 ///     free (0) when observed otherwise; unknown (−1) when none of its columns was observed or
 ///     the window holds fewer than 3 observed cells.
+///     A planner that only knows "occupied" treats both levels as obstacles (≥ step_occupancy);
+///     one that knows the wheel tracks may let the body pass over step cells.
 /// The OctoMap adapter (perception/octomap/obstacle_mapper.h) builds the surface raster.
 #include <Eigen/Core>
 #include <vector>
@@ -33,6 +40,11 @@ struct ObstacleMapParams {
   double max_range_m{12.0};          ///< points farther from the sensor are dropped, m
   double hazard_height_m{0.25};      ///< rock: rises more than this above the local ground, m
   double hazard_depth_m{0.25};       ///< pit: sinks more than this below the local ground, m
+  double body_clearance_m{0.6};      ///< rises more than this → 100 (the belly would touch);
+                                     ///< between hazard_height_m and this → step_occupancy;
+                                     ///< must be > hazard_height_m, ≤ 10 m
+  int step_occupancy{90};            ///< occupancy of a cell a wheel must not touch but the
+                                     ///< body may pass over, [1, 99]
   double ground_window_m{4.5};       ///< side of the window of the local ground plane, m
   double ground_inlier_min_m{0.05};  ///< smallest inlier band of the robust plane fit, m
   int min_hazard_columns{1};         ///< fine columns beyond a limit that make a cell occupied
@@ -50,6 +62,8 @@ struct ObstacleMapParams {
     a->Visit("max_range_m", &max_range_m);
     a->Visit("hazard_height_m", &hazard_height_m);
     a->Visit("hazard_depth_m", &hazard_depth_m);
+    a->Visit("body_clearance_m", &body_clearance_m);
+    a->Visit("step_occupancy", &step_occupancy);
     a->Visit("ground_window_m", &ground_window_m);
     a->Visit("ground_inlier_min_m", &ground_inlier_min_m);
     a->Visit("min_hazard_columns", &min_hazard_columns);
@@ -66,9 +80,9 @@ struct ObstacleMapParams {
 /// resolution_m, the rover in the central cell.
 nav::GridMap MakeObstacleGrid(const Eigen::Vector2d& p_WR, const ObstacleMapParams& params);
 
-/// Fills the layers "occupancy" (0 / 100 / −1), "ground_m" (local ground plane height at the
-/// cell centre, NaN unknown), "rise_m" and "sink_m" (largest height above / depth below the
-/// ground plane of the cell's columns, NaN unknown) of `grid` from the column rasters.
+/// Fills the layers "occupancy" (0 / step_occupancy / 100 / −1), "ground_m" (local ground plane
+/// height at the cell centre, NaN unknown), "rise_m" and "sink_m" (largest height above / depth
+/// below the ground plane of the cell's columns, NaN unknown) of `grid` from the column rasters.
 /// @pre top_m and bottom_m have (grid.size_x()·fine)·(grid.size_y()·fine) values, row-major,
 /// fine column (fx, fy) inside output cell (fx / fine, fy / fine) (demanded).
 void ExtractObstacles(const std::vector<float>& top_m, const std::vector<float>& bottom_m, int fine,

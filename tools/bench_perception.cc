@@ -219,9 +219,7 @@ int BenchPerception(const std::vector<std::string>& args) {
     const auto lidar = ScanAtPose(world, model, X_WR, RangeSensor::kLidar, 1, 5, rng);
     const auto depth = ScanAtPose(world, model, X_WR, RangeSensor::kDepth, 1, 5, rng);
     const perception::RoverLimits limits = RoverLimitsFromModel(model);
-    perception::ObstacleMapParams op;
-    op.hazard_height_m = limits.max_step_m;
-    op.hazard_depth_m = limits.max_depth_m;
+    const perception::ObstacleMapParams op = ObstacleMapParamsFromModel(model);
     const Eigen::Vector3d p_WR = X_WR.translation();
 
     // obstacle map: fast path on a persistent mapper

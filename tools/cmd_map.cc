@@ -36,7 +36,8 @@ constexpr const char* kUsage =
     "Builds one local perception map with the rover standing on SCENE (a preset such as\n"
     "'rocky-2', a scene JSON, or a 'rover terrain build' directory) at X, Y (m), heading YAW\n"
     "(rad, counter-clockwise from east), from the simulated range sensor (ray cast in Bullet):\n"
-    "  obstacle   the safe mode's 20 x 20 m grid at 0.5 m (OctoMap; 0 free, 100 rock or pit,\n"
+    "  obstacle   the safe mode's 20 x 20 m grid at 0.5 m (OctoMap; 0 free, 90 a rock above the\n"
+    "             climbable step but below the belly, 100 a rock above the belly or a pit,\n"
     "             -1 unknown)\n"
     "  elevation  the conservative mode's 20 x 20 m elevation map at 0.1 m (metres, NaN none)\n"
     "  cost       its traversal cost (0..100 from slope, step, roughness; -1 unknown)\n"
@@ -148,9 +149,10 @@ Rgb CostColour(float c) {
                 : Lerp({235, 215, 40}, {225, 50, 30}, (c - 50) / 49.0);
 }
 
-Rgb OccupancyColour(float v) {
+Rgb OccupancyColour(float v) {  // unknown grey, free light, step orange, body-lethal red
   if (v == nav::kUnknownCost) return {70, 70, 70};
-  return v >= nav::kLethalCost ? Rgb{220, 40, 40} : Rgb{205, 205, 205};
+  if (v >= nav::kLethalCost) return {220, 40, 40};
+  return v > 0.0f ? Rgb{240, 150, 30} : Rgb{205, 205, 205};
 }
 
 // The layer as an image, north up, each cell a square of `scale` pixels; the rover's cell blue.
@@ -245,33 +247,43 @@ double OuterRadius(const sim::Rock& rock) {
   return r;
 }
 
-// Rocks within 10 m taller than the hazard height: marked when an occupied cell overlaps the
-// footprint; occupied cells not overlapping any rock, pit, crack or crater rim are false.
+// Rocks within 10 m taller than the hazard height: marked when an occupied cell (either level)
+// overlaps the footprint; those above the body clearance should meet a 100 cell. Occupied cells
+// not overlapping any rock, pit, crack or crater rim are false.
 nlohmann::json ObstacleTruth(const sim::TerrainModel& terrain, const nav::GridMap& grid,
-                             const Eigen::Vector2d& p_WR, double hazard_height_m) {
+                             const Eigen::Vector2d& p_WR,
+                             const perception::ObstacleMapParams& params) {
+  const double hazard_height_m = params.hazard_height_m;
   const double half_diag = 0.5 * std::sqrt(2.0) * grid.resolution_m();
   const auto& occ = grid.layer("occupancy");
-  const auto overlaps = [&](const Eigen::Vector2d& c, double radius) {
+  // the largest occupancy of a cell overlapping the disc
+  const auto overlap = [&](const Eigen::Vector2d& c, double radius) {
+    float most = 0.0f;
     for (int i = 0; i < grid.num_cells(); ++i)
-      if (occ[i] == nav::kLethalCost &&
-          (grid.CenterOf(grid.CellOfIndex(i)) - c).norm() <= radius + half_diag)
-        return true;
-    return false;
+      if (occ[i] > most && (grid.CenterOf(grid.CellOfIndex(i)) - c).norm() <= radius + half_diag)
+        most = occ[i];
+    return most;
   };
   nlohmann::json rocks = nlohmann::json::array();
-  int tall = 0, marked = 0;
+  int tall = 0, marked = 0, above_body = 0, marked_lethal = 0;
   for (const auto& rock : terrain.rocks) {
     const Eigen::Vector2d c = rock.center_W.head<2>();
     if ((c - p_WR).norm() > 10.0 || rock.height_m <= hazard_height_m) continue;
-    const bool hit = overlaps(c, OuterRadius(rock));
+    const float most = overlap(c, OuterRadius(rock));
+    const bool hit = most > 0.0f;
+    const bool body = rock.height_m > params.body_clearance_m;
     ++tall;
     marked += hit;
+    above_body += body;
+    marked_lethal += body && most == nav::kLethalCost;
     rocks.push_back({{"id", rock.id},
                      {"x_m", c.x()},
                      {"y_m", c.y()},
                      {"height_m", rock.height_m},
                      {"diameter_m", rock.diameter_m},
-                     {"marked", hit}});
+                     {"above_body_clearance", body},
+                     {"marked", hit},
+                     {"max_occupancy", most}});
   }
   // an occupied cell is explained by any rock (any height: the plane fit sees its flank), pit,
   // crack or crater near it
@@ -280,7 +292,7 @@ nlohmann::json ObstacleTruth(const sim::TerrainModel& terrain, const nav::GridMa
   for (int i = 0; i < grid.num_cells(); ++i) {
     if (occ[i] == nav::kUnknownCost) continue;
     ++known;
-    if (occ[i] != nav::kLethalCost) continue;
+    if (occ[i] <= 0.0f) continue;
     ++occupied;
     const Eigen::Vector2d c = grid.CenterOf(grid.CellOfIndex(i));
     bool explained = false;
@@ -312,9 +324,12 @@ nlohmann::json ObstacleTruth(const sim::TerrainModel& terrain, const nav::GridMa
   }
   nlohmann::json j;
   j["hazard_height_m"] = hazard_height_m;
+  j["body_clearance_m"] = params.body_clearance_m;
   j["tall_rocks_within_10m"] = tall;
   j["tall_rocks_marked"] = marked;
   j["recall"] = tall > 0 ? nlohmann::json(double(marked) / tall) : nlohmann::json();
+  j["rocks_above_body_clearance"] = above_body;
+  j["rocks_above_body_clearance_marked_100"] = marked_lethal;
   j["known_cells"] = known;
   j["occupied_cells"] = occupied;
   j["unexplained_occupied_cells"] = unexplained;
@@ -383,9 +398,7 @@ int RunMap(const std::vector<std::string>& args) {
   }
 
   const perception::RoverLimits limits = RoverLimitsFromModel(model);
-  perception::ObstacleMapParams obstacle_params;
-  obstacle_params.hazard_height_m = limits.max_step_m;
-  obstacle_params.hazard_depth_m = limits.max_depth_m;
+  const perception::ObstacleMapParams obstacle_params = ObstacleMapParamsFromModel(model);
   perception::ElevationMapParams elevation_params;
   perception::TraversabilityCostParams cost_params;
   cost_params.limits = limits;
@@ -411,8 +424,7 @@ int RunMap(const std::vector<std::string>& args) {
     for (const auto& c : clouds) mapper.Insert(c.points_L, c.X_WL);
     grid = mapper.Extract(X_WR.translation());
     layer = "occupancy";
-    truth =
-        ObstacleTruth(terrain, grid, X_WR.translation().head<2>(), obstacle_params.hazard_height_m);
+    truth = ObstacleTruth(terrain, grid, X_WR.translation().head<2>(), obstacle_params);
   } else if (req.kind == MapKind::kElevation) {
     grid = elevation_grid;
     layer = "elevation_m";
@@ -451,15 +463,17 @@ int RunMap(const std::vector<std::string>& args) {
   dir.Commit();
 
   // summary
-  int known = 0, marked = 0;
+  int known = 0, marked = 0, step = 0;
   for (float v : grid.layer(layer)) {
     known += std::isfinite(v) && v != nav::kUnknownCost;
     marked += v == nav::kLethalCost;
+    step += req.kind == MapKind::kObstacle && v > 0.0f && v < nav::kLethalCost;
   }
   std::printf("%s: %d clouds, %d returns of %d rays; %s map %dx%d at %.2f m: %d known cells",
               req.scene.c_str(), static_cast<int>(clouds.size()), points, rays, layer.c_str(),
               grid.size_x(), grid.size_y(), grid.resolution_m(), known);
   if (req.kind != MapKind::kElevation) std::printf(", %d lethal", marked);
+  if (req.kind == MapKind::kObstacle) std::printf(", %d step (wheels only)", step);
   std::printf("\n");
   if (!truth.is_null())
     std::printf(

@@ -21,6 +21,16 @@ perception::RoverLimits RoverLimitsFromModel(const sim::RoverModel& model) {
   return limits;
 }
 
+perception::ObstacleMapParams ObstacleMapParamsFromModel(
+    const sim::RoverModel& model, const perception::ObstacleMapParams& base) {
+  perception::ObstacleMapParams params = base;
+  params.hazard_height_m = model.suspension.max_step_m;
+  params.hazard_depth_m = model.wheels.radius_m;
+  params.body_clearance_m = model.chassis.ground_clearance_m;
+  params.Validate();
+  return params;
+}
+
 std::vector<Eigen::Vector3f> HitPoints(const sim::PointCloud& cloud) {
   std::vector<Eigen::Vector3f> points;
   points.reserve(cloud.points_L.size());

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "perception/geometric_classifier.h"
+#include "perception/obstacle_grid.h"
 #include "perception/rover_limits.h"
 #include "sim/point_cloud.h"
 #include "sim/rover_model.h"
@@ -21,6 +22,16 @@ namespace rover::tools {
 /// wheel that drops deeper than its radius meets the far edge as a step), footprint = the
 /// overall envelope.
 perception::RoverLimits RoverLimitsFromModel(const sim::RoverModel& model);
+
+/// `base` with the rover model's limits filled in: hazard_height_m = the suspension's climbable
+/// step (suspension.max_step_m: a wheel must not touch a higher rock, occupancy
+/// step_occupancy), hazard_depth_m = the wheel radius (as RoverLimitsFromModel), body_clearance_m
+/// = the belly's ground clearance (chassis.ground_clearance_m: nothing of the rover may pass over
+/// a higher rock, occupancy 100).
+/// @throws std::invalid_argument when the result does not validate (e.g. a clearance not above
+/// the climbable step), naming the field.
+perception::ObstacleMapParams ObstacleMapParamsFromModel(
+    const sim::RoverModel& model, const perception::ObstacleMapParams& base = {});
 
 /// The returns of a cloud (hit[i] == 1) in the sensor frame; misses are dropped.
 std::vector<Eigen::Vector3f> HitPoints(const sim::PointCloud& cloud);

@@ -66,10 +66,10 @@ TEST_CASE("Rocks above the hazard height are occupied, lower ones are free, on a
   terrain.gx = 0.15;
   terrain.rocks = {{{3.0, 2.0}, 0.4, 0.4}, {{-4.0, -3.0}, 0.6, 0.7}, {{6.0, -5.0}, 0.4, 0.15}};
   terrain.boxes = {{{-2.0, 5.0}, 0.2, 0.2, 0.3}};
-  const ObstacleMapParams params;  // hazard 0.25 m
+  const ObstacleMapParams params;  // hazard 0.25 m, body clearance 0.6 m
   const nav::GridMap grid = Extracted(terrain, params);
   const auto occupied_at = [&](const Eigen::Vector2d& p) {
-    return grid.at("occupancy", *grid.CellOf(p)) == nav::kLethalCost;
+    return grid.at("occupancy", *grid.CellOf(p)) > nav::kFreeCost;
   };
   CHECK(occupied_at({3.0, 2.0}));
   CHECK(occupied_at({-4.0, -3.0}));
@@ -80,12 +80,51 @@ TEST_CASE("Rocks above the hazard height are occupied, lower ones are free, on a
   const std::vector<std::pair<Eigen::Vector2d, double>> tall = {
       {{3.0, 2.0}, 0.4}, {{-4.0, -3.0}, 0.6}, {{-2.0, 5.0}, 0.3}};
   for (int i = 0; i < grid.num_cells(); ++i) {
-    if (grid.layer("occupancy")[i] != nav::kLethalCost) continue;
+    if (grid.layer("occupancy")[i] <= nav::kFreeCost) continue;
     bool near = false;
     for (const auto& [c, r] : tall)
       near = near || (grid.CenterOf(grid.CellOfIndex(i)) - c).norm() < r + 0.36;
     CHECK(near);
   }
+}
+
+TEST_CASE(
+    "Rocks between the climbable step and the body clearance get step_occupancy, taller 100") {
+  // boxes on cell boundaries (cells are 0.5 m, edges on multiples of 0.5 m): each covers exactly
+  // 2 × 2 output cells
+  SyntheticTerrain terrain;
+  terrain.gx = 0.1;
+  terrain.boxes = {{{3.0, 2.0}, 0.49, 0.49, 0.45},    // above the step, below the belly
+                   {{-4.0, -3.0}, 0.49, 0.49, 0.59},  // just below the belly
+                   {{-3.0, 5.0}, 0.49, 0.49, 0.61},   // just above the belly
+                   {{6.0, -6.0}, 0.49, 0.49, 0.30}};  // below the step
+  terrain.pits = {{{-6.0, 0.0}, 0.45, 0.4}};          // deeper than the hazard depth
+  ObstacleMapParams params;
+  params.hazard_height_m = 0.33;
+  params.hazard_depth_m = 0.3;
+  params.body_clearance_m = 0.6;
+  params.step_occupancy = 75;
+  const nav::GridMap grid = Extracted(terrain, params);
+  const auto at = [&](double x, double y) { return grid.at("occupancy", *grid.CellOf({x, y})); };
+  for (const double dx : {-0.25, 0.25})
+    for (const double dy : {-0.25, 0.25}) {
+      CHECK(at(3.0 + dx, 2.0 + dy) == 75.0f);
+      CHECK(at(-4.0 + dx, -3.0 + dy) == 75.0f);
+      CHECK(at(-3.0 + dx, 5.0 + dy) == nav::kLethalCost);
+      CHECK(at(6.0 + dx, -6.0 + dy) == nav::kFreeCost);
+    }
+  CHECK(at(-6.0, 0.0) == nav::kLethalCost);
+  // exactly the 2 × 2 cells of each box above the step, and the pit's cells, nothing else
+  CHECK(Count(grid, 75.0f) == 8);
+  // the pit's rim passes through the 4 cells meeting at its centre
+  CHECK(Count(grid, nav::kLethalCost) == 4 + 4);
+  CHECK(Count(grid, nav::kFreeCost) + Count(grid, 75.0f) + Count(grid, nav::kLethalCost) ==
+        grid.num_cells());
+  CHECK(grid.at("rise_m", *grid.CellOf({-3.25, 4.75})) == doctest::Approx(0.61).epsilon(1e-3));
+  // the default step occupancy is 90
+  params.step_occupancy = ObstacleMapParams{}.step_occupancy;
+  CHECK(params.step_occupancy == 90);
+  CHECK(Extracted(terrain, params).at("occupancy", *grid.CellOf({3.25, 2.25})) == 90.0f);
 }
 
 TEST_CASE("A pit deeper than the hazard depth is occupied, a shallow one is free") {
@@ -128,6 +167,25 @@ TEST_CASE("ObstacleMapParams rejects an octree resolution that does not divide t
   p = {};
   p.hazard_height_m = 0.0;
   CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("hazard_height_m"), std::invalid_argument);
+}
+
+TEST_CASE("ObstacleMapParams demands a body clearance above the hazard height and a step level") {
+  ObstacleMapParams p;
+  CHECK(p.body_clearance_m == doctest::Approx(0.6));
+  CHECK_NOTHROW(p.Validate());
+  p.hazard_height_m = 0.6;  // equal: no room for a step level
+  CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("body_clearance_m"), std::invalid_argument);
+  p.body_clearance_m = 0.61;
+  CHECK_NOTHROW(p.Validate());
+  for (const int bad : {0, 100, -1}) {
+    p = {};
+    p.step_occupancy = bad;
+    CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("step_occupancy"), std::invalid_argument);
+  }
+  p.step_occupancy = 1;
+  CHECK_NOTHROW(p.Validate());
+  p.step_occupancy = 99;
+  CHECK_NOTHROW(p.Validate());
 }
 
 }  // namespace

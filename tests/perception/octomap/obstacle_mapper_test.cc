@@ -44,10 +44,10 @@ nav::GridMap MapAround(const SyntheticTerrain& terrain, ObstacleMapper* mapper,
   return mapper->Extract({p.x(), p.y(), terrain.Ground(p.x(), p.y()) + kSensorHeight});
 }
 
-// Is any occupied cell centre within (radius + half a cell diagonal) of c?
+// Is any occupied cell centre (either level) within (radius + half a cell diagonal) of c?
 bool MarkedNear(const nav::GridMap& grid, const Eigen::Vector2d& c, double radius_m) {
   for (int i = 0; i < grid.num_cells(); ++i)
-    if (grid.layer("occupancy")[i] == nav::kLethalCost &&
+    if (grid.layer("occupancy")[i] > nav::kFreeCost &&
         (grid.CenterOf(grid.CellOfIndex(i)) - c).norm() <= radius_m + 0.36)
       return true;
   return false;
@@ -101,7 +101,7 @@ TEST_CASE("Flat and sloping ground has fewer than 2 % falsely occupied known cel
     int known = 0, occupied = 0;
     for (float v : grid.layer("occupancy")) {
       known += v != nav::kUnknownCost;
-      occupied += v == nav::kLethalCost;
+      occupied += v > nav::kFreeCost;
     }
     INFO("gradient ", g, ": ", occupied, " of ", known);
     CHECK(known > 400);
@@ -161,7 +161,8 @@ TEST_CASE("Insert updates each distinct voxel once and clears a stale obstacle a
   CHECK(stats.voxels_hit == 16);  // 5×5 points 0.08 m apart fall into 4×4 voxels of 0.1 m
   const Eigen::Vector3d p(0.0, 0.0, kSensorHeight);
   nav::GridMap grid = mapper.Extract(p);
-  CHECK(grid.at("occupancy", *grid.CellOf({3.1, 0.1})) == nav::kLethalCost);
+  // 0.35 m: above the hazard height (0.25 m), below the body clearance (0.6 m)
+  CHECK(grid.at("occupancy", *grid.CellOf({3.1, 0.1})) == 90.0f);
   // rescans of the true ground see through the phantom and clear it
   int cleared = 0;
   for (int k = 0; k < 4; ++k)
