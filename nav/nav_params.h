@@ -56,9 +56,10 @@ inline double TurnRadiusAt(const RoverLimits& rover, double speed_mps) {
 }
 
 /// Writes the rover-dependent fields of `params` from `rover`: A* inflation radii and the map
-/// server's path-check radius (half-width); each mode's curvature clamps and the efficient
-/// curve's radius (TurnRadiusAt the mode's speed).
-inline void ApplyRoverLimits(const RoverLimits& rover, NavParams* params) {
+/// server's path-check radius (half-width less the coarsest planning cell, planning_cell_m); each
+/// mode's curvature clamps and the efficient curve's radius (TurnRadiusAt the mode's speed).
+inline void ApplyRoverLimits(const RoverLimits& rover, NavParams* params,
+                             double planning_cell_m = 0.5) {
   const double r_eff = TurnRadiusAt(rover, params->efficient.speed_mps);
   params->efficient.curve.min_turn_radius_m = r_eff;
   params->efficient.pursuit.max_curvature_per_m = 1.0 / r_eff;
@@ -66,7 +67,10 @@ inline void ApplyRoverLimits(const RoverLimits& rover, NavParams* params) {
     g->astar.inflation_radius_m = rover.half_width_m;
     g->pursuit.max_curvature_per_m = 1.0 / TurnRadiusAt(rover, g->speed_mps);
   }
-  params->map_server.check_radius_m = rover.half_width_m;
+  // the planners keep half_width_m between cell centres; the path check walks the continuous
+  // path, so it looks one coarsest planning cell less far around it: a path found clear is then
+  // never flagged for its discretisation alone, only for what was mapped since
+  params->map_server.check_radius_m = std::max(0.0, rover.half_width_m - planning_cell_m);
 }
 
 }  // namespace rover::nav

@@ -72,3 +72,21 @@ Path2 ResamplePath(const Path2& path_W, double spacing_m) {
 }
 
 }  // namespace rover::nav
+
+namespace rover::nav {
+
+Path2 RemainingPath(const Path2& path_W, const Eigen::Vector2d& p_W, double skip_m) {
+  if (path_W.empty()) return {};
+  const PathProjection here = ProjectOntoPath(path_W, p_W);
+  const double from = here.arc_length_m + std::max(0.0, skip_m);
+  if (from > PathLength(path_W)) return {};
+  Path2 out{PointAtArcLength(path_W, from)};
+  double arc = 0.0;
+  for (std::size_t i = 1; i < path_W.size(); ++i) {
+    arc += (path_W[i] - path_W[i - 1]).norm();
+    if (arc > from + 1e-12) out.push_back(path_W[i]);
+  }
+  return out;
+}
+
+}  // namespace rover::nav

@@ -34,3 +34,13 @@ Eigen::Vector2d PointAtArcLength(const Path2& path_W, double s_m);
 Path2 ResamplePath(const Path2& path_W, double spacing_m);
 
 }  // namespace rover::nav
+
+namespace rover::nav {
+
+/// The part of `path_W` ahead of p_W that lies more than skip_m (arc length) past p_W's
+/// projection: what a collision check should look at, since the driven part is behind the rover
+/// and the rover's own neighbourhood is what the planner lets it back out of. Empty when less
+/// than skip_m remains (or the path is empty).
+Path2 RemainingPath(const Path2& path_W, const Eigen::Vector2d& p_W, double skip_m = 0.0);
+
+}  // namespace rover::nav

@@ -63,7 +63,8 @@ TEST_CASE("Rover limits set inflation and a per-mode turn radius from the yaw-ra
   NavParams p;
   ApplyRoverLimits({.half_width_m = 1.6, .min_turn_radius_m = 0.0, .max_yaw_rate_radps = 0.5}, &p);
   CHECK(p.safe.astar.inflation_radius_m == 1.6);
-  CHECK(p.map_server.check_radius_m == 1.6);
+  // the path check looks one coarsest planning cell (0.5 m by default) less far
+  CHECK(p.map_server.check_radius_m == doctest::Approx(1.1));
   CHECK(p.efficient.curve.min_turn_radius_m == doctest::Approx(2.0 / 0.5));
   CHECK(p.safe.pursuit.max_curvature_per_m == doctest::Approx(0.5 / 0.8));
   CHECK(p.conservative.pursuit.max_curvature_per_m == doctest::Approx(0.5 / 0.5));
