@@ -13,6 +13,7 @@ void TraversabilityCostParams::Validate() const {
   nav::ValidateNested("limits", limits);
   nav::CheckRange("max_roughness_m", max_roughness_m, 1e-4, 2.0);
   nav::CheckRange("step_window_m", step_window_m, 0.0, 5.0);
+  nav::CheckRange("roughness_window_m", roughness_window_m, 0.1, 10.0);
   nav::CheckRange("slope_weight", slope_weight, 0.0, 1e3);
   nav::CheckRange("step_weight", step_weight, 0.0, 1e3);
   nav::CheckRange("roughness_weight", roughness_weight, 0.0, 1e3);
@@ -60,6 +61,13 @@ nav::GridMap ComputeTraversabilityCost(const nav::GridMap& elevation,
   const int min_points =
       std::max(3, static_cast<int>(std::ceil(params.min_known_fraction * window_cells)));
   const WindowPlaneFit fit = FitWindowPlanes(height, sx, sy, res, radius, min_points);
+  // roughness plane: a wheel-sized window
+  const int rough_radius =
+      std::max(1, static_cast<int>(std::lround(0.5 * params.roughness_window_m / res)));
+  const int rough_cells = (2 * rough_radius + 1) * (2 * rough_radius + 1);
+  const WindowPlaneFit rough_fit = FitWindowPlanes(
+      height, sx, sy, res, rough_radius,
+      std::max(3, static_cast<int>(std::ceil(params.min_known_fraction * rough_cells))));
   const int step_radius = static_cast<int>(std::lround(0.5 * params.step_window_m / res));
 
   for (int iy = 0; iy < sy; ++iy) {
@@ -81,7 +89,8 @@ nav::GridMap ComputeTraversabilityCost(const nav::GridMap& elevation,
       }
       slope[index] = static_cast<float>(SlopeRad(gx, gy));
       step[index] = static_cast<float>(hi - lo);
-      rough[index] = fit.rms_m[index];
+      // too few heights for the small window: the footprint plane's residual stands in
+      rough[index] = std::isnan(rough_fit.rms_m[index]) ? fit.rms_m[index] : rough_fit.rms_m[index];
       cost[index] = TraversabilityCost(slope[index], step[index], rough[index], params);
     }
   }

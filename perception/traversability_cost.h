@@ -6,7 +6,10 @@
 ///    footprint (the shorter side);
 ///  - step: the spread (max − min) of the heights about that plane within a wheel-sized window,
 ///    i.e. the tallest edge a wheel meets there, free of the slope's own rise;
-///  - roughness: the rms residual of the footprint plane.
+///  - roughness: the rms residual of a plane fitted over a wheel-sized window (roughness_window_m;
+///    as elevation_mapping's roughness filter uses a small radius): over the whole footprint the
+///    residual of a rolling relief or of one climbable rock would count the same ground twice,
+///    once as slope and once as roughness, and marks metres around every rock lethal.
 /// A cell is lethal (100) when any of them exceeds the rover's limit; otherwise
 ///   cost = 99 · (w_s·slope/max_slope + w_t·step/max_step + w_r·rough/max_rough) / (w_s+w_t+w_r),
 /// which grows strictly with each term and stays below 99. Cells without a height, or whose
@@ -20,6 +23,8 @@ struct TraversabilityCostParams {
   RoverLimits limits;              ///< max slope / step and the footprint for the plane fit
   double max_roughness_m{0.15};    ///< rms residual of the footprint plane that is lethal, (0, 2] m
   double step_window_m{0.25};      ///< side of the window for the step height, [0, 5] m
+  double roughness_window_m{0.8};  ///< side of the roughness plane's window (a wheel diameter),
+                                   ///< [0.1, 10] m; 0.1 m grids need ≥ 3 cells
   double slope_weight{0.5};        ///< weight of slope / max_slope in the cost, ≥ 0
   double step_weight{0.3};         ///< weight of step / max_step, ≥ 0
   double roughness_weight{0.2};    ///< weight of roughness / max_roughness, ≥ 0
@@ -30,6 +35,7 @@ struct TraversabilityCostParams {
     a->Visit("limits", &limits);
     a->Visit("max_roughness_m", &max_roughness_m);
     a->Visit("step_window_m", &step_window_m);
+    a->Visit("roughness_window_m", &roughness_window_m);
     a->Visit("slope_weight", &slope_weight);
     a->Visit("step_weight", &step_weight);
     a->Visit("roughness_weight", &roughness_weight);
