@@ -16,13 +16,16 @@ constexpr const char* kUsage =
     R"(usage: rover traverse SCENE --mode efficient|safe|conservative|multi
                       [--classifier image|vlm|geometric|oracle] [--seed N] [--out DIR]
                       [--rover NAME|FILE] [--config FILE] [--vlm-config FILE] [--model DIR]
-                      [--save-frames]
+                      [--save-frames] [--save-plans] [--pose truth|estimated]
 
 Drives the rover from the scene's start through its waypoints to the goal, closed loop, in
 simulated time. --mode multi switches modes on the classifier's answers (default classifier:
 the onboard image model; 'vlm' when an endpoint is configured). Writes DIR (default
 runs/<scene>-<mode>-<seed>): metrics.json, config.json, trajectory.csv, events.jsonl, map.png
-and, with --save-frames, the camera frames. Exit 0 on success, 1 when the run failed (hazard,
+and, with --save-frames, the camera frames; with --save-plans, plans/plan_<n>.png at each
+replan (the local window the planner saw, the new path, the rover and the waypoint).
+--pose truth hands navigation and perception the simulator's pose instead of the IMU +
+odometry estimate (an ablation; metrics and hazards always use the truth). Exit 0 on success, 1 when the run failed (hazard,
 stuck, no path, timeout), 2 on bad input.
 
 examples:
@@ -41,7 +44,9 @@ int RunTraverse(const std::vector<std::string>& args) {
                                         {"--config"},
                                         {"--vlm-config"},
                                         {"--model"},
-                                        {"--save-frames", false}});
+                                        {"--save-frames", false},
+                                        {"--save-plans", false},
+                                        {"--pose"}});
   if (a.help()) {
     std::printf("%s", kUsage);
     return kExitOk;
@@ -59,6 +64,8 @@ int RunTraverse(const std::vector<std::string>& args) {
   req.vlm_config = a.GetOr("--vlm-config", "");
   req.image_model = a.GetOr("--model", "");
   req.save_frames = a.Has("--save-frames");
+  req.save_plans = a.Has("--save-plans");
+  req.pose = a.GetOr("--pose", "estimated");
   std::string scene_name = req.scene;
   for (char& c : scene_name)
     if (c == '/' || c == '.') c = '_';

@@ -190,6 +190,9 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
       throw std::invalid_argument("--mode: expected efficient, safe, conservative or multi, got '" +
                                   req.mode + "'");
   }
+  if (req.pose != "estimated" && req.pose != "truth")
+    throw std::invalid_argument("--pose: expected truth or estimated, got '" + req.pose + "'");
+  const bool pose_truth = req.pose == "truth";
   const ClassifierKind classifier = multi ? ParseClassifier(req.classifier) : ClassifierKind::kNone;
   const sim::TerrainModel terrain = LoadTerrain(req.scene);
   const sim::RoverModel model = LoadRoverModel(req.rover);
@@ -266,6 +269,8 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
   StagedDirectory staged(req.out_dir);
   const fs::path dir = staged.path();
   if (req.save_frames) fs::create_directories(dir / "frames");
+  if (req.save_plans) fs::create_directories(dir / "plans");
+  int plan_count = 0;
   std::ofstream traj(dir / "trajectory.csv");
   std::ofstream events(dir / "events.jsonl");
   for (std::size_t i = 0; i < kTrajectoryColumns.size(); ++i)
@@ -284,6 +289,7 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
     config["mode"] = req.mode;
     config["classifier"] = multi ? req.classifier : "none";
     config["seed"] = req.seed;
+    config["pose"] = req.pose;
     config["waypoints_m"] = json::array();
     for (const auto& w : waypoints) config["waypoints_m"].push_back({w.x(), w.y()});
     WriteFileAtomic((dir / "config.json").string(), config.dump(2) + "\n");
@@ -344,7 +350,14 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
     }
     const double t = rsim.time_s();
     const sim::RoverState& truth = rsim.truth();
-    const sim::PoseEstimate& est = rsim.estimate();
+    sim::PoseEstimate truth_pose;
+    if (pose_truth) {
+      truth_pose.t_s = t;
+      truth_pose.X_WR = truth.X_WR;
+      truth_pose.v_R_mps = truth.X_WR.linear().transpose() * truth.v_W;
+      truth_pose.distance_m = rsim.estimate().distance_m;
+    }
+    const sim::PoseEstimate& est = pose_truth ? truth_pose : rsim.estimate();
     const Eigen::Vector2d p_true = truth.X_WR.translation().head<2>();
     const Eigen::Vector2d p_est = est.X_WR.translation().head<2>();
     const nav::Mode mode = navigator.active_mode();
@@ -523,7 +536,10 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
       have_local = true;
       local_updated = true;
     }
-    server.CheckPathIfDue(t, navigator.path());
+    // the path check sees the path ahead, past the rover's own footprint (the driven part may
+    // now border a rock seen since, and the planner lets the rover back out of an inflated band)
+    server.CheckPathIfDue(
+        t, nav::RemainingPath(navigator.path(), p_est, cfg.nav.map_server.check_radius_m));
 
     nav::ModeInput in;
     in.t_s = t;
@@ -541,6 +557,20 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
       json body = {{"mode", nav::ToString(out.mode)},
                    {"reason", nav::ToString(out.mode_output.replan_reason)}};
       if (out.mode_output.plan_status) body["status"] = nav::ToString(*out.mode_output.plan_status);
+      if (req.save_plans && in.local_map) {
+        const std::string name = "plans/plan_" + std::to_string(plan_count++) + ".png";
+        const int scale = ScaleFor(local, 400);
+        Image8 image = CostImage(local, "cost", scale);
+        DrawPath(local, scale, navigator.path(), {40, 110, 255}, 2, &image);
+        DrawDot(local, scale, p_est, 4, {255, 60, 40}, &image);
+        DrawPath(local, scale,
+                 {p_est,
+                  p_est + 2.0 * Eigen::Vector2d(std::cos(est.yaw_rad()), std::sin(est.yaw_rad()))},
+                 {255, 60, 40}, 2, &image);
+        DrawDot(local, scale, *waypoint, 4, {30, 160, 60}, &image);
+        WriteImage((dir / name).string(), image);
+        body["plan_image"] = name;
+      }
       event(t, "replan", body);
     }
     if (out.event) record_switch(t, *out.event);

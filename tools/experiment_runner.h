@@ -58,6 +58,13 @@ struct RunRequest {
   std::string vlm_config;   ///< optional VLM config file
   std::string image_model;  ///< optional image model directory
   bool save_frames{false};
+  /// What navigation and perception see: "estimated" (IMU + odometry, the default, as on a real
+  /// rover) or "truth" (the simulator's pose: an ablation that separates localisation error
+  /// from mapping and planning). Metrics and the safety monitor always see the truth.
+  std::string pose{"estimated"};
+  /// Writes plans/plan_<n>.png at each replan: the mode's local window, the new path, the
+  /// rover (estimated pose) and the waypoint — what the planner saw when it decided.
+  bool save_plans{false};
 };
 
 /// Progress for a terminal: simulated time, distance to go, mode.
