@@ -32,6 +32,24 @@ struct SyntheticTerrain {
   std::vector<RoundRock> rocks;
   std::vector<RoundPit> pits;
 
+  // optional lookup of the round rocks by 1 m bins over [-kIndexHalf, kIndexHalf]² (BuildIndex)
+  static constexpr int kIndexHalf = 32;
+  std::vector<std::vector<int>> rock_bins;
+
+  // bins the round rocks so that Height() tests only those near the point (many-rock scenes)
+  void BuildIndex() {
+    const int n = 2 * kIndexHalf;
+    rock_bins.assign(static_cast<std::size_t>(n) * n, {});
+    for (int k = 0; k < static_cast<int>(rocks.size()); ++k) {
+      const auto& r = rocks[k];
+      for (int by = int(std::floor(r.center.y() - r.radius_m)) + kIndexHalf;
+           by <= int(std::floor(r.center.y() + r.radius_m)) + kIndexHalf; ++by)
+        for (int bx = int(std::floor(r.center.x() - r.radius_m)) + kIndexHalf;
+             bx <= int(std::floor(r.center.x() + r.radius_m)) + kIndexHalf; ++bx)
+          if (bx >= 0 && by >= 0 && bx < n && by < n) rock_bins[by * n + bx].push_back(k);
+    }
+  }
+
   double Ground(double x, double y) const { return z0 + gx * x + gy * y; }
   double Height(double x, double y) const {
     double h = Ground(x, y);
@@ -39,10 +57,16 @@ struct SyntheticTerrain {
     for (const auto& b : boxes)
       if (std::abs(x - b.center.x()) <= b.half_x && std::abs(y - b.center.y()) <= b.half_y)
         add = std::max(add, b.height_m);
-    for (const auto& r : rocks) {
+    const auto dome = [&](const RoundRock& r) {
       const double d2 =
           (Eigen::Vector2d(x, y) - r.center).squaredNorm() / (r.radius_m * r.radius_m);
       if (d2 < 1.0) add = std::max(add, r.height_m * std::sqrt(1.0 - d2));
+    };
+    const int bx = int(std::floor(x)) + kIndexHalf, by = int(std::floor(y)) + kIndexHalf;
+    if (!rock_bins.empty() && bx >= 0 && by >= 0 && bx < 2 * kIndexHalf && by < 2 * kIndexHalf) {
+      for (int k : rock_bins[by * 2 * kIndexHalf + bx]) dome(rocks[k]);
+    } else {
+      for (const auto& r : rocks) dome(r);
     }
     for (const auto& p : pits)
       if ((Eigen::Vector2d(x, y) - p.center).norm() < p.radius_m) add = std::min(add, -p.depth_m);

@@ -109,6 +109,79 @@ TEST_CASE("Flat and sloping ground has fewer than 2 % falsely occupied known cel
   }
 }
 
+TEST_CASE(
+    "On ground strewn with rocks below the climbable step, approach scans mark < 2 % of the known "
+    "cells, while tall rocks within 10 m get their level and a deep pit is 100") {
+  // the default rover's limits: step 0.33 m, belly 0.6 m, wheel radius 0.4 m; its lidar
+  // (32 beams -30..10 deg, 1024 columns, 1.8 m above the ground, 1 cm range noise)
+  ObstacleMapParams params;
+  params.hazard_height_m = 0.33;
+  params.body_clearance_m = 0.6;
+  params.hazard_depth_m = 0.4;
+  LidarSpec lidar;
+  lidar.channels = 32;
+  lidar.azimuths = 1024;
+  lidar.min_elevation_deg = -30.0;
+  lidar.max_elevation_deg = 10.0;
+  lidar.max_range_m = 14.0;
+  lidar.step_m = 0.04;
+  lidar.noise_m = 0.01;
+  std::mt19937_64 rng(21);
+  std::uniform_real_distribution<double> ux(-12.0, 12.0), diameter(0.15, 0.35), ratio(0.35, 0.65);
+  // flat-2-like: ~1 % of the ground under rocks 0.15..0.35 m wide, 0.05..0.23 m high; a gentle
+  // tilt (~2 deg)
+  SyntheticTerrain terrain;
+  terrain.gx = 0.03;
+  terrain.gy = -0.02;
+  for (int k = 0; k < 600; ++k) {
+    const double d = diameter(rng);
+    terrain.rocks.push_back({{ux(rng), ux(rng)}, 0.5 * d, d * ratio(rng)});
+  }
+  // tall ones within 10 m: between the step and the belly, and above the belly
+  const std::vector<RoundRock> between = {{{4.0, 3.0}, 0.4, 0.45}, {{-5.0, -4.0}, 0.35, 0.5}},
+                               above = {{{6.0, -3.0}, 0.5, 0.8}, {{-3.0, 6.0}, 0.45, 0.7}};
+  for (const auto& r : between) terrain.rocks.push_back(r);
+  for (const auto& r : above) terrain.rocks.push_back(r);
+  // a pit 4.5 m away: its far wall is seen 0.55 m below the rim (from 7.6 m only 0.33 m of it
+  // would be, less than the hazard depth)
+  terrain.pits = {RoundPit{{2.0, -4.0}, 0.7, 0.6}};
+  terrain.BuildIndex();
+  // the rover drives 6 m east to the origin, a scan every 2 m
+  ObstacleMapper mapper(params);
+  for (int k = 0; k <= 3; ++k) {
+    const Eigen::Isometry3d X_WL = SensorPose(terrain, -6.0 + 2.0 * k, 0.0, 1.8);
+    mapper.Insert(ScanLidar(terrain, X_WL, lidar, 31 + k), X_WL);
+  }
+  const nav::GridMap grid = mapper.Extract({0.0, 0.0, 1.8});
+  const auto& occ = grid.layer("occupancy");
+  // the largest occupancy of a cell overlapping a disc
+  const auto most_near = [&](const Eigen::Vector2d& c, double r) {
+    float most = -1.0f;
+    for (int i = 0; i < grid.num_cells(); ++i)
+      if ((grid.CenterOf(grid.CellOfIndex(i)) - c).norm() <= r + 0.36)
+        most = std::max(most, occ[i]);
+    return most;
+  };
+  for (const auto& r : between) CHECK(most_near(r.center, r.radius_m) == 90.0f);
+  for (const auto& r : above) CHECK(most_near(r.center, r.radius_m) == nav::kLethalCost);
+  CHECK(most_near({2.0, -4.0}, 0.7) == nav::kLethalCost);
+  // every other known cell is flat ground with small rocks: free
+  int known = 0, occupied = 0;
+  for (int i = 0; i < grid.num_cells(); ++i) {
+    if (occ[i] == nav::kUnknownCost) continue;
+    const Eigen::Vector2d c = grid.CenterOf(grid.CellOfIndex(i));
+    bool hazard = (c - Eigen::Vector2d(2.0, -4.0)).norm() <= 0.7 + 0.36;
+    for (const auto& r : between) hazard = hazard || (c - r.center).norm() <= r.radius_m + 0.36;
+    for (const auto& r : above) hazard = hazard || (c - r.center).norm() <= r.radius_m + 0.36;
+    if (hazard) continue;
+    ++known;
+    occupied += occ[i] > nav::kFreeCost;
+  }
+  INFO(occupied, " of ", known, " known cells away from the hazards occupied");
+  CHECK(known > 800);
+  CHECK(occupied < 0.02 * known);
+}
+
 TEST_CASE("A pit deeper than the hazard depth is marked") {
   SyntheticTerrain terrain;
   terrain.pits = {RoundPit{{5.0, 1.0}, 0.8, 0.6}, RoundPit{{-4.0, -3.0}, 0.6, 1.0}};
