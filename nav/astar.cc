@@ -80,6 +80,9 @@ void AStarParams::Validate() const {
   CheckRange("unknown_cost", unknown_cost, 0.0, 100.0);
   CheckRange("goal_tolerance_m", goal_tolerance_m, 0.0, 100.0);
   CheckRange("max_expansions", max_expansions, 0.0, 2.0e9);
+  ValidateNested("straddle", straddle);
+  CheckThat(straddle.obstacle_cost < lethal_cost || !straddle.enabled(), "straddle.obstacle_cost",
+            "must be below lethal_cost");
 }
 
 std::vector<float> StepFactors(const GridMap& map, const std::string& layer,
@@ -124,6 +127,11 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
   float max_factor = 1.0f;
   const double min_factor = ComputeFactors(map, layer, params, &factor_, &clearance2, &max_factor);
   const int start = map.Index(*start_cell);
+  if (params.straddle.enabled())
+    masks_ = StraddleMasks(map, layer, params.lethal_cost, params.straddle);
+  else
+    masks_.clear();
+  const bool straddle = !masks_.empty();
   if (factor_[start] < 0.0f) {
     const float raw = RawFactor(map.layer(layer)[start], params);
     if (!(params.escape_inflation_at_start && raw >= 0.0f && !clearance2.empty())) {
@@ -239,6 +247,7 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
   const HeapGreater greater;
   static constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
   static constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  static constexpr int kBin[8] = {0, 0, 4, 4, 2, 6, 6, 2};  // StraddleHeadingBin of (kDx, kDy)
   bool reached = false;
   while (!heap_.empty()) {
     std::pop_heap(heap_.begin(), heap_.end(), greater);
@@ -271,6 +280,10 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
       const float fj = factor_[j];
       if (fj < 0.0f) continue;
       if (k >= 4 && (factor_[iy * sx + nx] < 0.0f || factor_[ny * sx + ix] < 0.0f)) continue;
+      if (straddle) {
+        const unsigned bit = 1u << kBin[k];
+        if ((masks_[j] & bit) || (i != start && (masks_[i] & bit))) continue;
+      }
       const double ng = gi + (k >= 4 ? res * kSqrt2 : res) * fj;
       if (stamp_[j] != gen) {
         stamp_[j] = gen;

@@ -21,6 +21,7 @@
 
 #include "nav/grid_map.h"
 #include "nav/path.h"
+#include "nav/straddle.h"
 
 namespace rover::nav {
 
@@ -59,6 +60,10 @@ struct AStarParams {
   /// rover can back away instead of reporting kStartBlocked.
   bool escape_inflation_at_start{true};
   int max_expansions{0};  ///< 0 = unlimited; else the search gives up (kNoPath)
+  /// Obstacles the rover may straddle (off by default): a step into a cell is allowed only when
+  /// the wheel tracks along the step's direction are clear at both ends (nav/straddle.h; the
+  /// start cell is exempt: the rover is already there).
+  StraddleParams straddle;
 
   template <class A>
   void Serialize(A* a) {
@@ -71,6 +76,7 @@ struct AStarParams {
     a->Visit("goal_tolerance_m", &goal_tolerance_m);
     a->Visit("escape_inflation_at_start", &escape_inflation_at_start);
     a->Visit("max_expansions", &max_expansions);
+    a->Visit("straddle", &straddle);
   }
   /// @throws std::invalid_argument naming the field.
   void Validate() const;
@@ -119,6 +125,8 @@ class AStarPlanner {
 
   /// The per-cell step factors of the last Plan(): < 0 blocked, else the factor (see above).
   const std::vector<float>& factors() const { return factor_; }
+  /// The straddle masks of the last Plan() (empty when straddling is off).
+  const std::vector<std::uint8_t>& straddle_masks() const { return masks_; }
 
  private:
   struct HeapEntry {
@@ -127,6 +135,7 @@ class AStarPlanner {
     int index;
   };
   std::vector<float> factor_;
+  std::vector<std::uint8_t> masks_;
   std::vector<double> g_;
   std::vector<int> parent_;
   std::vector<std::uint32_t> stamp_;  ///< g_/parent_ valid iff stamp_ == generation_

@@ -5,6 +5,7 @@
 
 #include "nav/demand.h"
 #include "nav/pose2.h"
+#include "nav/straddle.h"
 #include "nav/validate.h"
 
 namespace rover::nav {
@@ -189,8 +190,8 @@ CurvePath CurvePathToWaypoint(const Eigen::Isometry2d& X_WR, const Eigen::Vector
 }
 
 SmoothedPath SmoothPathInFreeSpace(const Path2& path_W, const GridMap& map,
-                                   const std::vector<float>& factors,
-                                   const SmoothingParams& params) {
+                                   const std::vector<float>& factors, const SmoothingParams& params,
+                                   const std::vector<std::uint8_t>* straddle_masks) {
   SmoothedPath out;
   out.path_W = path_W;
   if (path_W.size() < 3) return out;
@@ -206,12 +207,21 @@ SmoothedPath SmoothPathInFreeSpace(const Path2& path_W, const GridMap& map,
     const CubicBSpline spline(control);
     Path2 samples = spline.Sample(params.sample_step_m);
     bool ok = true;
-    for (const auto& q : samples) {
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+      const Eigen::Vector2d& q = samples[k];
       const float f = FactorAt(map, factors, q);
       if (f < 0.0f || f > max_factor ||
           ProjectOntoPath(path_W, q).distance_m > params.max_deviation_m) {
         ok = false;
         break;
+      }
+      if (straddle_masks && !straddle_masks->empty() && samples.size() > 1) {
+        const Eigen::Vector2d d = k + 1 < samples.size() ? Eigen::Vector2d(samples[k + 1] - q)
+                                                         : Eigen::Vector2d(q - samples[k - 1]);
+        if (!TracksClear(map, *straddle_masks, q, d.x(), d.y())) {
+          ok = false;
+          break;
+        }
       }
     }
     if (!ok) continue;

@@ -9,6 +9,7 @@
 /// "A Practical Guide to Splines", 1978) and each segment lies in the convex hull of its four
 /// control points.
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -97,8 +98,10 @@ struct SmoothedPath {
 /// (factors[i] >= 0, as AStarPlanner::factors(); geometry from `map`) no costlier than the
 /// costliest cell the input crosses, and within max_deviation_m of the input. The control spacing
 /// halves until both hold; below one cell the input itself is returned (smoothed = false).
+/// With straddle masks (AStarPlanner::straddle_masks(), non-empty), each sample's wheel tracks
+/// along the spline's direction there must be clear too.
 SmoothedPath SmoothPathInFreeSpace(const Path2& path_W, const GridMap& map,
-                                   const std::vector<float>& factors,
-                                   const SmoothingParams& params);
+                                   const std::vector<float>& factors, const SmoothingParams& params,
+                                   const std::vector<std::uint8_t>* straddle_masks = nullptr);
 
 }  // namespace rover::nav

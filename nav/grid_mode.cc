@@ -55,6 +55,10 @@ GridMode::PathState GridMode::CheckOnMap(const GridMap& map, const Eigen::Vector
   if (path_.empty()) return s;
   // blocked means: a passable cell for this mode's planner no longer is (inflation included)
   const std::vector<float> factors = StepFactors(map, "cost", params_.astar);
+  const std::vector<std::uint8_t> masks =
+      params_.astar.straddle.enabled()
+          ? StraddleMasks(map, "cost", params_.astar.lethal_cost, params_.astar.straddle)
+          : std::vector<std::uint8_t>{};
   const auto& cost = map.layer("cost");
   const PathProjection here = ProjectOntoPath(path_, p_W);
   double arc = 0.0;
@@ -67,7 +71,12 @@ GridMode::PathState GridMode::CheckOnMap(const GridMap& map, const Eigen::Vector
     if (!c) continue;
     const int idx = map.Index(*c);
     if (cost[idx] >= 0.0f) s.max_cost = std::max(s.max_cost, cost[idx]);
-    if (factors[idx] < 0.0f && !s.blocked && (path_[i] - p_W).norm() > exempt_m) {
+    const Eigen::Vector2d dir = i + 1 < path_.size() ? Eigen::Vector2d(path_[i + 1] - path_[i])
+                                : i > 0              ? Eigen::Vector2d(path_[i] - path_[i - 1])
+                                                     : Eigen::Vector2d(1.0, 0.0);
+    const bool tracks_blocked = !TracksClear(map, masks, path_[i], dir.x(), dir.y());
+    if ((factors[idx] < 0.0f || tracks_blocked) && !s.blocked &&
+        (path_[i] - p_W).norm() > exempt_m) {
       s.blocked = true;
       s.blocked_arc_m = arc - here.arc_length_m;
     }
@@ -111,7 +120,8 @@ ModeOutput GridMode::Step(const ModeInput& in) {
     if (last_plan_.status == PlanStatus::kFound) {
       path_ = last_plan_.path_W;
       if (params_.smooth_path)
-        path_ = SmoothPathInFreeSpace(path_, *in.local_map, planner_.factors(), params_.smoothing)
+        path_ = SmoothPathInFreeSpace(path_, *in.local_map, planner_.factors(), params_.smoothing,
+                                      &planner_.straddle_masks())
                     .path_W;
       own_plan_ = true;
       path_projected_ = last_plan_.goal_projected;

@@ -17,7 +17,8 @@ namespace rover::nav {
 
 struct GridModeParams {
   double speed_mps{0.8};  ///< path-following speed, 0.01..10
-  AStarParams astar{.cost_model = CostModel::kBinary, .unknown_policy = UnknownPolicy::kFree};
+  AStarParams astar{
+      .cost_model = CostModel::kBinary, .unknown_policy = UnknownPolicy::kFree, .straddle = {}};
   bool smooth_path{true};  ///< B-spline the A* path (staying on passable cells)
   SmoothingParams smoothing;
   PurePursuitParams pursuit{

@@ -16,6 +16,7 @@ bool Known(float v) { return !std::isnan(v) && v >= 0.0f; }
 
 void MapServerParams::Validate() const {
   CheckRange("safe_obstacle_cost", safe_obstacle_cost, 1.0, 100.0);
+  if (safe_straddle_cost != 0.0) CheckRange("safe_straddle_cost", safe_straddle_cost, 1.0, 99.0);
   CheckRange("collision_cost", collision_cost, 1.0, 100.0);
   CheckRange("path_check_period_s", path_check_period_s, 0.01, 60.0);
   CheckRange("check_radius_m", check_radius_m, 0.0, 20.0);
@@ -126,6 +127,7 @@ GridMap MapServer::Window(const Eigen::Vector2d& center_W, double size_m, double
   for (int iy = 0; iy < n; ++iy)
     for (int ix = 0; ix < n; ++ix) {
       float v = kUnknownCost;
+      int v_index = -1;  // the global cell v came from (its provenance)
       if (resolution_m > gr * (1.0 + 1e-9)) {
         // coarser: the largest known global value whose centre lies in this window cell
         const Eigen::Vector2d w0 = origin + Eigen::Vector2d(ix, iy) * resolution_m;
@@ -138,14 +140,26 @@ GridMap MapServer::Window(const Eigen::Vector2d& center_W, double size_m, double
                                  static_cast<int>(std::ceil(q0.y() + resolution_m / gr)) - 1);
         for (int gy = gy0; gy <= gy1; ++gy)
           for (int gx = gx0; gx <= gx1; ++gx) {
-            const float c = cost[map_.Index(gx, gy)];
-            if (Known(c)) v = std::max(v, c);
+            const int gi = map_.Index(gx, gy);
+            const float c = cost[gi];
+            if (Known(c) && c > v) {
+              v = c;
+              v_index = gi;
+            }
           }
       } else {
         const auto c = map_.CellOf(window.CenterOf({ix, iy}));
-        if (c) v = cost[map_.Index(*c)];
+        if (c) {
+          v_index = map_.Index(*c);
+          v = cost[v_index];
+        }
       }
-      if (mode == Mode::kSafe && Known(v))
+      const bool straddle = mode == Mode::kSafe && params_.safe_straddle_cost > 0.0 && Known(v) &&
+                            v >= params_.safe_straddle_cost && v < kLethalCost && v_index >= 0 &&
+                            provenance_[v_index] == static_cast<std::uint8_t>(Provenance::kSafe);
+      if (straddle)
+        v = static_cast<float>(params_.safe_straddle_cost);
+      else if (mode == Mode::kSafe && Known(v))
         v = v >= params_.safe_obstacle_cost ? kLethalCost : kFreeCost;
       out[window.Index(ix, iy)] = Known(v) ? v : kUnknownCost;
     }

@@ -42,6 +42,10 @@ inline Provenance ProvenanceOf(Mode m) { return static_cast<Provenance>(static_c
 /// Tuning for MapServer. Costs 0–100, lengths in metres, times in seconds.
 struct MapServerParams {
   double safe_obstacle_cost{50.0};  ///< safe-mode windows: cost ≥ this → 100, else 0; 1..100
+  /// Safe-mode windows keep, as this value, the cells the safe mode itself wrote with a value in
+  /// [this, 100): its obstacle grid's "straddle only" level (nav/straddle.h). 0 = off (every
+  /// cell binarised), else 1..99.
+  double safe_straddle_cost{0.0};
   double collision_cost{100.0};     ///< the path check: a cell with cost ≥ this is a collision
   double path_check_period_s{1.0};  ///< the path check runs at most this often, 0.01..60 s
   double check_radius_m{0.0};       ///< footprint half-width checked around the path, 0..20 m
@@ -50,6 +54,7 @@ struct MapServerParams {
   template <class A>
   void Serialize(A* a) {
     a->Visit("safe_obstacle_cost", &safe_obstacle_cost);
+    a->Visit("safe_straddle_cost", &safe_straddle_cost);
     a->Visit("collision_cost", &collision_cost);
     a->Visit("path_check_period_s", &path_check_period_s);
     a->Visit("check_radius_m", &check_radius_m);
@@ -97,7 +102,8 @@ class MapServer {
   MergeStats Merge(const GridMap& local, const std::string& layer, Mode mode, double t_s);
 
   /// A square window of side size_m centred on center_W at resolution_m (layer "cost"): for the
-  /// safe mode binarised (0 / 100, unknown −1), for the others the costs. A coarser window cell
+  /// safe mode binarised (0 / 100, unknown −1; its own straddle-level cells kept, see
+  /// MapServerParams::safe_straddle_cost), for the others the costs. A coarser window cell
   /// holds the largest known global value it covers. Parts off the global map are unknown. The
   /// origin snaps to the nearest multiple of resolution_m from the global origin.
   /// @pre size_m > 0, resolution_m > 0 (demanded).

@@ -47,6 +47,9 @@ struct RoverLimits {
   double half_width_m{0.6};        ///< footprint half-width (A* inflation, path checks), > 0
   double min_turn_radius_m{0.0};   ///< steering's own minimum turn radius (0: point turns)
   double max_yaw_rate_radps{0.6};  ///< yaw-rate clamp: at speed v the radius is ≥ v / this
+  double track_m{1.0};             ///< distance between the wheel tracks (straddling), > 0
+  double wheel_width_m{0.2};       ///< width of a wheel track (straddling), > 0
+  double length_m{1.2};            ///< footprint length (straddling), > 0
 };
 
 /// The turn radius a mode driving at speed_mps can hold: max(min_turn_radius_m, v / ω_max),
@@ -65,6 +68,9 @@ inline void ApplyRoverLimits(const RoverLimits& rover, NavParams* params,
   params->efficient.pursuit.max_curvature_per_m = 1.0 / r_eff;
   for (GridModeParams* g : {&params->safe, &params->conservative}) {
     g->astar.inflation_radius_m = rover.half_width_m;
+    g->astar.straddle.track_m = rover.track_m;
+    g->astar.straddle.wheel_width_m = rover.wheel_width_m;
+    g->astar.straddle.length_m = rover.length_m;
     g->pursuit.max_curvature_per_m = 1.0 / TurnRadiusAt(rover, g->speed_mps);
   }
   // the planners keep half_width_m between cell centres; the path check walks the continuous

@@ -46,7 +46,8 @@ struct WaypointParams {
   AStarParams search{.cost_model = CostModel::kCostWeighted,
                      .cost_weight = 4.0,
                      .unknown_policy = UnknownPolicy::kCost,
-                     .unknown_cost = 60.0};
+                     .unknown_cost = 60.0,
+                     .straddle = {}};
   double min_spacing_m{15.0};  ///< waypoints along the route no closer than this … 1..1000
   double max_spacing_m{20.0};  ///< … and no further apart than this (≥ min_spacing_m)
 

@@ -201,6 +201,10 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
   cfg.nav = DefaultNavParams(model);
   const perception::RoverLimits limits = RoverLimitsFromModel(model);
   cfg.cost.limits = limits;
+  cfg.obstacle_map = ObstacleMapParamsFromModel(model, cfg.obstacle_map);
+  // the safe mode straddles the obstacle grid's "step" cells (between the wheels, under the belly)
+  cfg.nav.safe.astar.straddle.obstacle_cost = cfg.obstacle_map.step_occupancy;
+  cfg.nav.map_server.safe_straddle_cost = cfg.obstacle_map.step_occupancy;
   if (fixed_mode) {
     cfg.nav.manager.initial_mode = *fixed_mode;
     cfg.nav.manager.allow_escalation = false;

@@ -105,6 +105,9 @@ nav::RoverLimits NavRoverLimits(const sim::RoverModel& rover) {
   limits.half_width_m = 0.5 * rover.chassis.overall_width_m;
   limits.min_turn_radius_m = 0.0;
   limits.max_yaw_rate_radps = rover.drive.max_yaw_rate_radps;
+  limits.track_m = rover.wheels.track_m;
+  limits.wheel_width_m = rover.wheels.width_m;
+  limits.length_m = rover.chassis.overall_length_m;
   return limits;
 }
 

@@ -162,6 +162,31 @@ TEST_CASE("Map server windows are binarised for the safe mode and costs for the 
   CHECK(coarse.at("cost", *coarse.CellOf({5.25, 5.25})) == 70.0f);
 }
 
+TEST_CASE("Safe windows keep the safe mode's own straddle cells, other modes' are binarised") {
+  rover::nav::MapServerParams params;
+  params.safe_straddle_cost = 90.0;
+  MapServer server({0, 0}, 0.1, 100, 100, params);
+  GridMap safe_local({0, 0}, 0.5, 4, 4);  // coarser than the global map: lookup per cell
+  safe_local.AddLayer("cost", 0.0f);
+  safe_local.at("cost", {1, 1}) = 90.0f;  // a rock to straddle, seen by the safe mode
+  safe_local.at("cost", {2, 1}) = 100.0f;
+  server.Merge(safe_local, "cost", Mode::kSafe, 0.0);
+  GridMap cons_local({5, 5}, 0.1, 10, 10);
+  cons_local.AddLayer("cost", 0.0f);
+  cons_local.at("cost", {2, 2}) = 95.0f;  // a costly cell from the conservative mode
+  server.Merge(cons_local, "cost", Mode::kConservative, 0.0);
+  const GridMap w = server.Window({5.0, 5.0}, 10.0, 0.5, Mode::kSafe);
+  CHECK(w.at("cost", *w.CellOf({0.75, 0.75})) == 90.0f);
+  CHECK(w.at("cost", *w.CellOf({1.25, 0.75})) == 100.0f);
+  CHECK(w.at("cost", *w.CellOf({5.25, 5.25})) == 100.0f);  // 95 ≥ 50, not the safe mode's
+  CHECK(w.at("cost", *w.CellOf({3.25, 3.25})) == rover::nav::kUnknownCost);
+  // off: every cell binarised
+  MapServer plain({0, 0}, 0.1, 100, 100);
+  plain.Merge(safe_local, "cost", Mode::kSafe, 0.0);
+  const GridMap b = plain.Window({5.0, 5.0}, 10.0, 0.5, Mode::kSafe);
+  CHECK(b.at("cost", *b.CellOf({0.75, 0.75})) == 100.0f);
+}
+
 TEST_CASE("Map server path check runs at 1 Hz and raises the replan signal on collision") {
   MapServer server({0, 0}, 0.5, 40, 40);
   const rover::nav::Path2 path{{1, 5}, {19, 5}};

@@ -1,0 +1,77 @@
+#include "nav/straddle.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "nav/validate.h"
+
+namespace rover::nav {
+
+void StraddleParams::Validate() const {
+  CheckRange("obstacle_cost", obstacle_cost, 0.0, 100.0);
+  CheckRange("track_m", track_m, 1e-3, 50.0);
+  CheckRange("wheel_width_m", wheel_width_m, 1e-3, 10.0);
+  CheckRange("length_m", length_m, 1e-3, 50.0);
+  CheckRange("margin_m", margin_m, 0.0, 5.0);
+  CheckThat(wheel_width_m < track_m, "wheel_width_m", "must be below track_m");
+}
+
+int StraddleHeadingBin(double dx, double dy) {
+  if (dx == 0.0 && dy == 0.0) return 0;
+  double a = std::atan2(dy, dx);
+  if (a < 0.0) a += std::numbers::pi;
+  const double bin = a / (std::numbers::pi / kStraddleHeadings);
+  return static_cast<int>(std::lround(bin)) % kStraddleHeadings;
+}
+
+std::vector<std::uint8_t> StraddleMasks(const GridMap& map, const std::string& layer,
+                                        double lethal_cost, const StraddleParams& params) {
+  const int sx = map.size_x(), sy = map.size_y();
+  std::vector<std::uint8_t> masks(static_cast<std::size_t>(sx) * sy, 0);
+  if (!params.enabled()) return masks;
+  const auto& cost = map.layer(layer);
+  std::vector<int> obstacles;
+  for (int i = 0; i < sx * sy; ++i)
+    if (cost[i] >= params.obstacle_cost && cost[i] < lethal_cost) obstacles.push_back(i);
+  if (obstacles.empty()) return masks;
+  const double res = map.resolution_m();
+  const double inner = 0.5 * (params.track_m - params.wheel_width_m) - params.margin_m;
+  const double outer = 0.5 * (params.track_m + params.wheel_width_m) + params.margin_m;
+  const double half_length = 0.5 * params.length_m;
+  for (int k = 0; k < kStraddleHeadings; ++k) {
+    const double th = k * std::numbers::pi / kStraddleHeadings;
+    const double c = std::cos(th), s = std::sin(th);
+    const double e = 0.5 * res * (std::abs(c) + std::abs(s));  // a cell's projected half-extent
+    const int reach = static_cast<int>(std::ceil((std::hypot(half_length, outer) + e) / res));
+    // offsets o (obstacle − rover centre, in cells) that put the obstacle under a track
+    std::vector<Eigen::Vector2i> stencil;
+    for (int oy = -reach; oy <= reach; ++oy)
+      for (int ox = -reach; ox <= reach; ++ox) {
+        const double along = (ox * c + oy * s) * res, lateral = (-ox * s + oy * c) * res;
+        if (std::abs(along) > half_length + e) continue;
+        const double l = std::abs(lateral);
+        if (l + e < inner || l - e > outer) continue;
+        stencil.emplace_back(ox, oy);
+      }
+    const std::uint8_t bit = static_cast<std::uint8_t>(1u << k);
+    for (int i : obstacles) {
+      const int qx = i % sx, qy = i / sx;
+      for (const auto& o : stencil) {
+        const int x = qx - o.x(), y = qy - o.y();
+        if (x >= 0 && y >= 0 && x < sx && y < sy) masks[y * sx + x] |= bit;
+      }
+    }
+  }
+  return masks;
+}
+
+bool TracksClear(const GridMap& map, const std::vector<std::uint8_t>& masks,
+                 const Eigen::Vector2d& p_W, double dx, double dy) {
+  if (masks.empty()) return true;
+  const auto cell = map.CellOf(p_W);
+  if (!cell) return true;
+  return (masks[map.Index(*cell)] & (1u << StraddleHeadingBin(dx, dy))) == 0;
+}
+
+}  // namespace rover::nav
