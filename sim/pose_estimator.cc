@@ -30,22 +30,6 @@ void PoseEstimator::Update(const ImuSample& imu, const WheelEncoders& encoders, 
                            std::mt19937_64& rng) {
   std::normal_distribution<double> n(0.0, 1.0);
   Eigen::Matrix3d R = estimate_.X_WR.linear();
-  // attitude: gyro integration (body rates), then a small pull of roll/pitch toward gravity
-  const Eigen::Vector3d dtheta = imu.gyro_R_radps * dt_s;
-  if (dtheta.norm() > 0.0)
-    R = R * Eigen::AngleAxisd(dtheta.norm(), dtheta.normalized()).toRotationMatrix();
-  const double f = imu.accel_R_mps2.norm();
-  if (std::abs(f - gravity_mps2_) < 0.05 * gravity_mps2_ && model_.odometry.attitude_gain > 0) {
-    const Eigen::Vector3d up_meas = imu.accel_R_mps2 / f;  // gravity reaction, rover frame
-    const Eigen::Vector3d up_est = R.transpose().col(2);   // world z seen from the rover
-    const Eigen::Vector3d axis = up_est.cross(up_meas);    // rotate the estimate toward it
-    const double angle = std::asin(std::min(1.0, axis.norm())) * model_.odometry.attitude_gain;
-    if (axis.norm() > 1e-12)
-      R = R * Eigen::AngleAxisd(-angle, axis.normalized()).toRotationMatrix();
-  }
-  // orthonormalise
-  const Eigen::Quaterniond q(R);
-  estimate_.X_WR.linear() = q.normalized().toRotationMatrix();
   // odometry velocity in the rover frame: the mean of the wheels' rolling velocities
   Eigen::Vector3d v_R = Eigen::Vector3d::Zero();
   for (int i = 0; i < RoverModel::kNumWheels; ++i) {
@@ -56,6 +40,33 @@ void PoseEstimator::Update(const ImuSample& imu, const WheelEncoders& encoders, 
   }
   v_R /= RoverModel::kNumWheels;
   estimate_.v_R_mps = v_R;
+  // attitude: gyro integration (body rates), then a small pull of roll/pitch toward gravity. The
+  // accelerometer measures gravity's reaction plus the rover's own acceleration: on Mars a
+  // 0.5 m/s² speed change tilts the apparent vertical by 7.7° and a 0.24 m/s² turn by 3.7°, so
+  // the motion the odometry sees (the smoothed change of its velocity and ω × v) is removed first
+  constexpr double kSmoothTau = 0.3;
+  const double alpha = dt_s / (kSmoothTau + dt_s);
+  const Eigen::Vector3d v_prev = v_smooth_R_;
+  v_smooth_R_ += alpha * (v_R - v_smooth_R_);
+  const Eigen::Vector3d a_motion_R =
+      (dt_s > 0.0 ? Eigen::Vector3d((v_smooth_R_ - v_prev) / dt_s) : Eigen::Vector3d::Zero()) +
+      imu.gyro_R_radps.cross(v_smooth_R_);
+  const Eigen::Vector3d dtheta = imu.gyro_R_radps * dt_s;
+  if (dtheta.norm() > 0.0)
+    R = R * Eigen::AngleAxisd(dtheta.norm(), dtheta.normalized()).toRotationMatrix();
+  const Eigen::Vector3d f_R = imu.accel_R_mps2 - a_motion_R;
+  const double f = f_R.norm();
+  if (std::abs(f - gravity_mps2_) < 0.05 * gravity_mps2_ && model_.odometry.attitude_gain > 0) {
+    const Eigen::Vector3d up_meas = f_R / f;              // gravity reaction, rover frame
+    const Eigen::Vector3d up_est = R.transpose().col(2);  // world z seen from the rover
+    const Eigen::Vector3d axis = up_est.cross(up_meas);   // rotate the estimate toward it
+    const double angle = std::asin(std::min(1.0, axis.norm())) * model_.odometry.attitude_gain;
+    if (axis.norm() > 1e-12)
+      R = R * Eigen::AngleAxisd(-angle, axis.normalized()).toRotationMatrix();
+  }
+  // orthonormalise
+  const Eigen::Quaterniond q(R);
+  estimate_.X_WR.linear() = q.normalized().toRotationMatrix();
   estimate_.X_WR.translation() += estimate_.X_WR.linear() * v_R * dt_s;
   estimate_.distance_m += v_R.norm() * dt_s;
   estimate_.t_s = imu.t_s;

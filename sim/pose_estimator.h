@@ -48,6 +48,7 @@ class PoseEstimator {
   double gravity_mps2_;
   double radius_m_;  // the radius the odometry believes
   PoseEstimate estimate_;
+  Eigen::Vector3d v_smooth_R_{0, 0, 0};  // odometry velocity low-passed (τ = 0.3 s)
 };
 
 }  // namespace rover::sim
