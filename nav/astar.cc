@@ -52,6 +52,16 @@ double ComputeFactors(const GridMap& map, const std::string& layer, const AStarP
     const float r2 = static_cast<float>(r_cells * r_cells);
     for (int i = 0; i < n; ++i)
       if ((*clearance2)[i] <= r2) (*factor)[i] = -1.0f;
+    if (p.inflation_band_m > 0.0 && p.inflation_band_weight > 0.0) {
+      const double band_cells = p.inflation_band_m / map.resolution_m();
+      const float outer2 = static_cast<float>((r_cells + band_cells) * (r_cells + band_cells));
+      for (int i = 0; i < n; ++i) {
+        const float c2 = (*clearance2)[i];
+        if ((*factor)[i] < 0.0f || c2 > outer2) continue;
+        const double u = 1.0 - (std::sqrt(static_cast<double>(c2)) - r_cells) / band_cells;
+        (*factor)[i] *= static_cast<float>(1.0 + p.inflation_band_weight * std::clamp(u, 0.0, 1.0));
+      }
+    }
   }
   float min_factor = std::numeric_limits<float>::infinity();
   float max_factor = 1.0f;
@@ -77,6 +87,8 @@ void AStarParams::Validate() const {
   CheckRange("cost_weight", cost_weight, 0.0, 100.0);
   CheckRange("lethal_cost", lethal_cost, 1.0, 100.0);
   CheckRange("inflation_radius_m", inflation_radius_m, 0.0, 50.0);
+  CheckRange("inflation_band_m", inflation_band_m, 0.0, 20.0);
+  CheckRange("inflation_band_weight", inflation_band_weight, 0.0, 100.0);
   CheckRange("unknown_cost", unknown_cost, 0.0, 100.0);
   CheckRange("goal_tolerance_m", goal_tolerance_m, 0.0, 100.0);
   CheckRange("max_expansions", max_expansions, 0.0, 2.0e9);

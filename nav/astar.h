@@ -51,6 +51,12 @@ struct AStarParams {
   double cost_weight{3.0};         ///< α of the cost-weighted model, 0..100 (dimensionless)
   double lethal_cost{100.0};       ///< cost ≥ this blocks a cell, 1..100
   double inflation_radius_m{0.0};  ///< rover half-width: clearance kept from lethal cells, 0..50 m
+  /// Beyond the inflation radius, a band this wide where the step factor is multiplied by
+  /// 1 + inflation_band_weight·(1 − (d − r) / band) (d: distance to the nearest lethal cell), so
+  /// paths keep off obstacles where there is room and still thread narrow gaps (Nav2's
+  /// inflation-layer decay), 0..20 m; 0 = off.
+  double inflation_band_m{0.0};
+  double inflation_band_weight{0.0};  ///< penalty at the band's inner edge, 0..100
   UnknownPolicy unknown_policy{UnknownPolicy::kCost};
   double unknown_cost{50.0};     ///< cost of an unknown cell under kCost, 0..100
   double goal_tolerance_m{0.0};  ///< a cell whose centre is this close to the goal cell ends
@@ -71,6 +77,8 @@ struct AStarParams {
     a->Visit("cost_weight", &cost_weight);
     a->Visit("lethal_cost", &lethal_cost);
     a->Visit("inflation_radius_m", &inflation_radius_m);
+    a->Visit("inflation_band_m", &inflation_band_m);
+    a->Visit("inflation_band_weight", &inflation_band_weight);
     a->Visit("unknown_policy", &unknown_policy);
     a->Visit("unknown_cost", &unknown_cost);
     a->Visit("goal_tolerance_m", &goal_tolerance_m);

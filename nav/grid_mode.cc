@@ -19,7 +19,12 @@ void GridModeParams::Validate() const {
   CheckRange("stop_distance_m", stop_distance_m, 0.0, 50.0);
 }
 
-GridModeParams SafeModeDefaults() { return GridModeParams{}; }
+GridModeParams SafeModeDefaults() {
+  GridModeParams p;
+  p.astar.inflation_band_m = 1.0;
+  p.astar.inflation_band_weight = 2.0;
+  return p;
+}
 
 GridModeParams ConservativeModeDefaults() {
   GridModeParams p;
@@ -28,6 +33,8 @@ GridModeParams ConservativeModeDefaults() {
   p.astar.cost_weight = 3.0;
   p.astar.unknown_policy = UnknownPolicy::kCost;
   p.astar.unknown_cost = 60.0;
+  p.astar.inflation_band_m = 1.0;
+  p.astar.inflation_band_weight = 2.0;
   p.cost_tolerance = 70.0;
   p.pursuit.max_lookahead_m = 2.0;
   return p;

@@ -47,6 +47,7 @@ struct GridModeParams {
 };
 
 /// The safe mode's defaults: binary A*, unknown cells free (the obstacle map marks what it saw),
+/// a 1 m band past the inflation where steps cost up to 3×,
 /// 0.8 m/s.
 GridModeParams SafeModeDefaults();
 /// The conservative mode's defaults: cost-weighted A* (α = 3), unknown cells costly, replan on

@@ -17,6 +17,7 @@ using rover::nav::AStarParams;
 using rover::nav::AStarPlanner;
 using rover::nav::CostModel;
 using rover::nav::GridMap;
+using rover::nav::PlanAStar;
 using rover::nav::PlanStatus;
 using rover::nav::UnknownPolicy;
 
@@ -319,4 +320,32 @@ TEST_CASE("AStarParams::Validate names the bad field") {
   p.inflation_radius_m = NAN;
   CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("inflation_radius_m"),
                        std::invalid_argument);
+}
+
+TEST_CASE("An inflation band keeps A* paths off obstacles where there is room") {
+  GridMap map({0, 0}, 0.1, 200, 100);
+  map.AddLayer("cost", 0.0f);
+  for (int iy = 0; iy <= 48; ++iy) map.at("cost", {100, iy}) = 100.0f;  // a wall from the south
+  AStarParams p;
+  p.cost_model = CostModel::kBinary;
+  p.inflation_radius_m = 0.6;
+  const Eigen::Vector2d start(2.05, 2.05), goal(18.05, 2.05);
+  const auto closest = [&](const rover::nav::AStarResult& r) {
+    double d = 1e9;
+    for (const auto& q : r.path_W) d = std::min(d, (q - Eigen::Vector2d(10.05, 4.85)).norm());
+    return d;
+  };
+  const rover::nav::AStarResult tight = PlanAStar(map, "cost", start, goal, p);
+  p.inflation_band_m = 1.0;
+  p.inflation_band_weight = 2.0;
+  const rover::nav::AStarResult wide = PlanAStar(map, "cost", start, goal, p);
+  REQUIRE(tight.status == PlanStatus::kFound);
+  REQUIRE(wide.status == PlanStatus::kFound);
+  // round the wall's tip: the plain path grazes the inflation, the banded one keeps a margin
+  CHECK(closest(tight) < 0.75);
+  CHECK(closest(wide) > 0.9);
+  // a gap narrower than the band is still threaded
+  GridMap gap = map;
+  for (int iy = 62; iy < 100; ++iy) gap.at("cost", {100, iy}) = 100.0f;  // gap y 4.9 .. 6.2
+  CHECK(PlanAStar(gap, "cost", start, goal, p).status == PlanStatus::kFound);
 }
