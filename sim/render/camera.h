@@ -142,8 +142,18 @@ struct RenderStats {
   int terrain_tiles{0};              ///< tiles drawn in the camera pass
   std::int64_t triangles{0};         ///< triangles submitted in the camera pass (terrain + rocks)
   int rocks{0};                      ///< rocks drawn in the camera pass
-  std::int64_t shadow_triangles{0};  ///< triangles submitted in the shadow pass
-  double cpu_s{0};                   ///< wall time of the whole Render() call
+  std::int64_t shadow_triangles{0};  ///< triangles submitted in the shadow pass (0 if reused)
+  /// The shadow map of the previous frame was reused: its light volume (fitted to the view)
+  /// came out exactly the same, e.g. the same pose rendered again at another size.
+  bool shadow_map_reused{false};
+  double cpu_s{0};  ///< wall time of the whole Render() call
+  /// With Renderer::set_profiling(true) only (else 0): each pass is finished (glFinish) and
+  /// timed, and the fragment-shader invocations of each pass are counted. Profiling costs time.
+  struct Pass {
+    double s{0};                ///< wall time of the pass
+    std::int64_t fragments{0};  ///< fragment-shader invocations
+  };
+  Pass shadow_pass, terrain_pass, rock_pass, sky_pass, readback_pass;
 };
 
 /// What it cost to set up the renderer.
@@ -168,6 +178,8 @@ class Renderer {
   virtual CameraImage Render(const Eigen::Isometry3d& X_WC, const CameraSpec& camera) = 0;
   virtual const RenderStats& last_stats() const = 0;
   virtual const SceneStats& scene_stats() const = 0;
+  /// Times and counts every pass in RenderStats (slower: the passes no longer overlap).
+  virtual void set_profiling(bool on) = 0;
 };
 
 /// Creates the GL context, uploads terrain and rocks once and renders warm-up frames (Mesa's

@@ -92,7 +92,11 @@ namespace rover::sim::gl {
   F(PFNGLUNIFORMMATRIX4FVPROC, UniformMatrix4fv)                                   \
   F(PFNGLDRAWARRAYSPROC, DrawArrays)                                               \
   F(PFNGLDRAWELEMENTSINSTANCEDBASEINSTANCEPROC, DrawElementsInstancedBaseInstance) \
-  F(PFNGLMULTIDRAWELEMENTSPROC, MultiDrawElements)
+  F(PFNGLMULTIDRAWELEMENTSPROC, MultiDrawElements)                                 \
+  F(PFNGLGENQUERIESPROC, GenQueries)                                               \
+  F(PFNGLBEGINQUERYPROC, BeginQuery)                                               \
+  F(PFNGLENDQUERYPROC, EndQuery)                                                   \
+  F(PFNGLGETQUERYOBJECTUI64VPROC, GetQueryObjectui64v)
 
 /// The loaded entry points: gl::Api api; api.Clear(GL_COLOR_BUFFER_BIT).
 struct Api {

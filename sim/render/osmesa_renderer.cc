@@ -34,6 +34,7 @@ double SecondsSince(Clock::time_point t0) {
 
 constexpr double kRockBinM = 8.0;
 constexpr int kDetailSize = 256;
+constexpr int kTerrainBands = 40;  // distance bands of the near-to-far terrain order
 
 struct ContextDeleter {
   void operator()(std::remove_pointer_t<OSMesaContext>* c) const { OSMesaDestroyContext(c); }
@@ -227,6 +228,7 @@ class OsmesaRenderer final : public Renderer {
   CameraImage Render(const Eigen::Isometry3d& X_WC, const CameraSpec& camera) override;
   const RenderStats& last_stats() const override { return stats_; }
   const SceneStats& scene_stats() const override { return scene_stats_; }
+  void set_profiling(bool on) override { profiling_ = on; }
 
  private:
   struct Program {
@@ -235,6 +237,8 @@ class OsmesaRenderer final : public Renderer {
   };
 
   void MakeCurrent();
+  void BeginPass();
+  void EndPass(RenderStats::Pass* pass);
   void CheckGl(const std::string& what);
   GLuint Compile(GLenum type, const std::string& source);
   Program Link(const std::string& vs, const std::string& fs);
@@ -244,7 +248,8 @@ class OsmesaRenderer final : public Renderer {
   void UploadRocks(const TerrainModel& terrain);
   void EnsureTargets(int width, int height);
   void SetLighting(const Program& p, const Eigen::Vector3d& eye_W, bool shadows_on);
-  std::int64_t DrawTerrain(const std::vector<TileDraw>& tiles);
+  /// Draws the tiles, nearest to `eye_W` first when it is finite (see the definition).
+  std::int64_t DrawTerrain(const std::vector<TileDraw>& tiles, const Eigen::Vector3d& eye_W);
   /// Rock size thresholds (bounding diameter, m, at 1 m distance; or absolute with no eye):
   /// smaller rocks are skipped, rocks from min to full use the coarse hull.
   struct RockDetail {
@@ -282,14 +287,21 @@ class OsmesaRenderer final : public Renderer {
   GLuint fbo_{0}, rb_colour_{0}, rb_lindepth_{0}, rb_depth_{0}, fbo_shadow_{0};
   int target_w_{0}, target_h_{0};
   Eigen::Matrix4f light_{Eigen::Matrix4f::Identity()};
+  Eigen::Matrix4d shadow_map_M_{Eigen::Matrix4d::Zero()};  // light volume of the map's content
+  bool shadow_map_valid_{false};
   double shadow_texel_m_{0.0};
   std::vector<TileInstance> instances_;
+  std::vector<int> group_first_, group_fill_, tile_group_;
+  std::vector<std::pair<double, size_t>> bin_order_;
   std::vector<GLsizei> draw_counts_;
   std::vector<const void*> draw_offsets_;
   std::vector<std::uint8_t> readback_;
   std::vector<float> readback_depth_;
   RenderStats stats_;
   SceneStats scene_stats_;
+  bool profiling_{false};
+  GLuint query_{0};
+  Clock::time_point pass_t0_;
 };
 
 OsmesaRenderer::OsmesaRenderer(const TerrainModel& terrain, const RenderSettings& settings)
@@ -359,6 +371,25 @@ void OsmesaRenderer::MakeCurrent() {
     throw std::runtime_error("OSMesa: cannot make the context current");
 }
 
+// profiling: each pass runs alone (finished before and after) under a fragment-shader counter
+void OsmesaRenderer::BeginPass() {
+  if (!profiling_) return;
+  if (query_ == 0) g_.GenQueries(1, &query_);
+  g_.Finish();
+  pass_t0_ = Clock::now();
+  g_.BeginQuery(GL_FRAGMENT_SHADER_INVOCATIONS, query_);
+}
+
+void OsmesaRenderer::EndPass(RenderStats::Pass* pass) {
+  if (!profiling_) return;
+  g_.EndQuery(GL_FRAGMENT_SHADER_INVOCATIONS);
+  g_.Finish();
+  pass->s = SecondsSince(pass_t0_);
+  GLuint64 n = 0;
+  g_.GetQueryObjectui64v(query_, GL_QUERY_RESULT, &n);
+  pass->fragments = static_cast<std::int64_t>(n);
+}
+
 void OsmesaRenderer::CheckGl(const std::string& what) {
   const GLenum e = g_.GetError();
   if (e == GL_NO_ERROR) return;
@@ -415,7 +446,6 @@ void OsmesaRenderer::BuildPrograms() {
   sky_ = Link(shaders::kSkyVertex, head + shaders::kSkyFragment);
   terrain_depth_ = Link(shaders::kTerrainVertex, shaders::kDepthOnlyFragment);
   rock_depth_ = Link(shaders::kRockVertex, shaders::kDepthOnlyFragment);
-  // samplers: 0 height, 1 normal, 2 albedo, 3 detail, 4 shadow map
   for (const Program* p : {&terrain_, &rock_, &sky_, &terrain_depth_, &rock_depth_}) {
     g_.UseProgram(p->id);
     g_.Uniform1i(p->Loc(g_, "u_height"), 0);
@@ -698,16 +728,33 @@ void OsmesaRenderer::SetLighting(const Program& p, const Eigen::Vector3d& eye_W,
   g_.Uniform1f(p.Loc(g_, "u_detail_strength"), s.detail_texture ? s.detail_strength : 0.0);
 }
 
-std::int64_t OsmesaRenderer::DrawTerrain(const std::vector<TileDraw>& tiles) {
-  // instances grouped by level (counting sort keeps the tile order within a level)
-  std::vector<int> first(tiling_.levels + 1, 0);
-  for (const auto& t : tiles) ++first[t.level + 1];
-  for (int l = 0; l < tiling_.levels; ++l) first[l + 1] += first[l];
+std::int64_t OsmesaRenderer::DrawTerrain(const std::vector<TileDraw>& tiles,
+                                         const Eigen::Vector3d& eye_W) {
+  // near to far, so that the depth test rejects hidden ground before it is shaded (llvmpipe
+  // shades a fragment only after its early depth test): tiles go into distance bands growing
+  // by 1.25× from 2 m, and within a band into one instanced draw per level (a counting sort by
+  // band, then level, keeps the tile order within a group); one band with no eye
+  const int levels = tiling_.levels;
+  auto band = [&](const TerrainTile& tile) {
+    if (!eye_W.allFinite()) return 0;
+    const double d = std::sqrt(tile.box_W.squaredExteriorDistance(eye_W));
+    return d < 2.0 ? 0
+                   : std::min(kTerrainBands - 1,
+                              1 + static_cast<int>(std::log(d / 2.0) / std::log(1.25)));
+  };
+  group_first_.assign(static_cast<size_t>(kTerrainBands) * levels + 1, 0);
+  tile_group_.resize(tiles.size());
+  for (size_t i = 0; i < tiles.size(); ++i) {
+    tile_group_[i] = band(tiling_.tiles[tiles[i].tile]) * levels + tiles[i].level;
+    ++group_first_[tile_group_[i] + 1];
+  }
+  for (size_t g = 1; g < group_first_.size(); ++g) group_first_[g] += group_first_[g - 1];
   instances_.resize(tiles.size());
-  std::vector<int> fill(first.begin(), first.end() - 1);
-  for (const auto& t : tiles) {
+  group_fill_.assign(group_first_.begin(), group_first_.end() - 1);
+  for (size_t i = 0; i < tiles.size(); ++i) {
+    const TileDraw& t = tiles[i];
     const TerrainTile& tile = tiling_.tiles[t.tile];
-    TileInstance& in = instances_[fill[t.level]++];
+    TileInstance& in = instances_[group_fill_[tile_group_[i]]++];
     in.origin[0] = tile.origin_cell.x(), in.origin[1] = tile.origin_cell.y();
     in.scale = tile.scale;
     in.skirt_z = static_cast<float>(tile.box_W.min().z() - 0.05 - tile.error_m[t.level]);
@@ -717,13 +764,14 @@ std::int64_t OsmesaRenderer::DrawTerrain(const std::vector<TileDraw>& tiles) {
   g_.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(instances_.size() * sizeof(TileInstance)),
                 instances_.data(), GL_STREAM_DRAW);
   std::int64_t triangles = 0;
-  for (int l = 0; l < tiling_.levels; ++l) {
-    const int n = first[l + 1] - first[l];
+  for (size_t g = 0; g + 1 < group_first_.size(); ++g) {
+    const int n = group_first_[g + 1] - group_first_[g];
     if (n == 0) continue;
+    const int l = static_cast<int>(g) % levels;
     g_.DrawElementsInstancedBaseInstance(
         GL_TRIANGLES, static_cast<GLsizei>(levels_[l].index_count), GL_UNSIGNED_INT,
         reinterpret_cast<const void*>(static_cast<std::uintptr_t>(levels_[l].first_index) * 4), n,
-        static_cast<GLuint>(first[l]));
+        static_cast<GLuint>(group_first_[g]));
     triangles += static_cast<std::int64_t>(n) * levels_[l].index_count / 3;
   }
   return triangles;
@@ -750,11 +798,18 @@ std::int64_t OsmesaRenderer::DrawRocks(const ConvexVolume& volume, const Eigen::
         static_cast<std::uintptr_t>(bin_first_index_[mesh][b] + first) * 4));
     indices += count;
   };
+  // visible bins, near to far from a perspective eye (ties by index: deterministic)
+  bin_order_.clear();
   for (size_t b = 0; b < bins_.size(); ++b) {
+    if (!volume.MayIntersect(bins_[b].box_W)) continue;
+    const double d =
+        eye_W.allFinite() ? std::sqrt(bins_[b].box_W.squaredExteriorDistance(eye_W)) : 1.0;
+    bin_order_.push_back({d, b});
+  }
+  if (eye_W.allFinite()) std::sort(bin_order_.begin(), bin_order_.end());
+  for (const auto& [d, b] : bin_order_) {
     const RockBin& bin = bins_[b];
-    if (!volume.MayIntersect(bin.box_W)) continue;
     // perspective: thresholds grow with the distance to the bin; orthographic: fixed sizes
-    const double d = eye_W.allFinite() ? std::sqrt(bin.box_W.squaredExteriorDistance(eye_W)) : 1.0;
     const size_t k_min = prefix(bin, detail.min_m_at_1m * d);
     const size_t k_full = std::min(k_min, prefix(bin, detail.full_m_at_1m * d));
     emit(0, b, 0, k_full);
@@ -830,6 +885,14 @@ void OsmesaRenderer::RenderShadowMap(const Eigen::Isometry3d& X_WC, const Camera
   M.block<1, 3>(2, 0) = -z_l.transpose() / (z1 - z0);
   M(2, 3) = z1 / (z1 - z0);
   M(3, 3) = 1.0;
+  // the scene and the sun are static: the same light volume gives the same map
+  if (shadow_map_valid_ && M == shadow_map_M_) {
+    light_ = M.cast<float>();
+    stats_.shadow_map_reused = true;
+    return;
+  }
+  shadow_map_M_ = M;
+  shadow_map_valid_ = true;
   light_ = M.cast<float>();
   Eigen::Matrix4d clip = Eigen::Matrix4d::Identity();  // [0,1] → NDC x, y (depth stays [0,1])
   clip(0, 0) = 2, clip(0, 3) = -1, clip(1, 1) = 2, clip(1, 3) = -1;
@@ -858,7 +921,7 @@ void OsmesaRenderer::RenderShadowMap(const Eigen::Isometry3d& X_WC, const Camera
   g_.Uniform2i(terrain_depth_.Loc(g_, "u_size"), grid_.size_x, grid_.size_y);
   g_.Uniform1f(terrain_depth_.Loc(g_, "u_res"), static_cast<float>(grid_.resolution_m));
   g_.Uniform1i(terrain_depth_.Loc(g_, "u_extend_xy"), settings_.apron_m > 0 ? 1 : 0);
-  stats_.shadow_triangles = DrawTerrain(tiles);
+  stats_.shadow_triangles = DrawTerrain(tiles, no_eye);
   g_.UseProgram(rock_depth_.id);
   g_.UniformMatrix4fv(rock_depth_.Loc(g_, "u_view_proj"), 1, GL_FALSE, view_proj.data());
   // rocks two texels across and up: coarse hulls below 24 texels (their shadows are blurred anyway)
@@ -894,9 +957,13 @@ CameraImage OsmesaRenderer::Render(const Eigen::Isometry3d& X_WC, const CameraSp
 
   // shadow map first
   const bool shadows_on = settings_.shadows;
-  if (shadows_on) RenderShadowMap(X_WC, k, camera);
+  if (shadows_on) {
+    BeginPass();
+    RenderShadowMap(X_WC, k, camera);
+    EndPass(&stats_.shadow_pass);
+  }
 
-  // camera pass: terrain, rocks, then the sky where nothing was drawn
+  // camera pass: rocks, terrain, then the sky where nothing was drawn
   g_.BindFramebuffer(GL_FRAMEBUFFER, fbo_);
   const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
   g_.DrawBuffers(camera.with_depth ? 2 : 1, buffers);
@@ -914,6 +981,21 @@ CameraImage OsmesaRenderer::Render(const Eigen::Isometry3d& X_WC, const CameraSp
       ViewFrustum(X_WC, k.fx, k.fy, k.cx, k.cy, w, h, camera.near_m, camera.far_m);
   const auto tiles = SelectTiles(tiling_, frustum, eye_W, k.fx, settings_.lod_max_error_px);
   stats_.terrain_tiles = static_cast<int>(tiles.size());
+  // rocks first, then the ground they hide is rejected by the depth test before shading
+  g_.Enable(GL_CULL_FACE);
+  g_.CullFace(GL_BACK);
+  g_.UseProgram(rock_.id);
+  SetLighting(rock_, eye_W, shadows_on && shadow_texel_m_ > 0);
+  g_.UniformMatrix4fv(rock_.Loc(g_, "u_view_proj"), 1, GL_FALSE, view_proj.data());
+  g_.Uniform4f(rock_.Loc(g_, "u_depth_row"), depth_row[0], depth_row[1], depth_row[2],
+               depth_row[3]);
+  g_.Uniform2i(rock_.Loc(g_, "u_size"), grid_.size_x, grid_.size_y);
+  g_.Uniform1f(rock_.Loc(g_, "u_res"), static_cast<float>(grid_.resolution_m));
+  BeginPass();
+  stats_.triangles = DrawRocks(
+      frustum, eye_W, {settings_.rock_min_size_px / k.fx, settings_.rock_full_detail_px / k.fx},
+      &stats_.rocks);
+  EndPass(&stats_.rock_pass);
   g_.Disable(GL_CULL_FACE);
   g_.UseProgram(terrain_.id);
   SetLighting(terrain_, eye_W, shadows_on && shadow_texel_m_ > 0);
@@ -925,21 +1007,9 @@ CameraImage OsmesaRenderer::Render(const Eigen::Isometry3d& X_WC, const CameraSp
   g_.Uniform1i(terrain_.Loc(g_, "u_extend_xy"), settings_.apron_m > 0 ? 1 : 0);
   g_.Uniform2f(terrain_.Loc(g_, "u_extent"), static_cast<float>(grid_.size_x * grid_.resolution_m),
                static_cast<float>(grid_.size_y * grid_.resolution_m));
-  stats_.triangles = DrawTerrain(tiles);
-
-  g_.Enable(GL_CULL_FACE);
-  g_.CullFace(GL_BACK);
-  g_.UseProgram(rock_.id);
-  SetLighting(rock_, eye_W, shadows_on && shadow_texel_m_ > 0);
-  g_.UniformMatrix4fv(rock_.Loc(g_, "u_view_proj"), 1, GL_FALSE, view_proj.data());
-  g_.Uniform4f(rock_.Loc(g_, "u_depth_row"), depth_row[0], depth_row[1], depth_row[2],
-               depth_row[3]);
-  g_.Uniform2i(rock_.Loc(g_, "u_size"), grid_.size_x, grid_.size_y);
-  g_.Uniform1f(rock_.Loc(g_, "u_res"), static_cast<float>(grid_.resolution_m));
-  stats_.triangles += DrawRocks(
-      frustum, eye_W, {settings_.rock_min_size_px / k.fx, settings_.rock_full_detail_px / k.fx},
-      &stats_.rocks);
-  g_.Disable(GL_CULL_FACE);
+  BeginPass();
+  stats_.triangles += DrawTerrain(tiles, eye_W);
+  EndPass(&stats_.terrain_pass);
 
   g_.DepthFunc(GL_GEQUAL);
   g_.DepthMask(GL_FALSE);
@@ -950,7 +1020,9 @@ CameraImage OsmesaRenderer::Render(const Eigen::Isometry3d& X_WC, const CameraSp
   g_.Uniform4f(sky_.Loc(g_, "u_k"), k.fx, k.fy, k.cx, k.cy);
   g_.Uniform1f(sky_.Loc(g_, "u_height_px"), static_cast<float>(h));
   g_.BindVertexArray(vao_empty_);
+  BeginPass();
   g_.DrawArrays(GL_TRIANGLES, 0, 3);
+  EndPass(&stats_.sky_pass);
   g_.DepthMask(GL_TRUE);
 
   // read back, bottom row first in GL: flip to top row first
@@ -959,6 +1031,7 @@ CameraImage OsmesaRenderer::Render(const Eigen::Isometry3d& X_WC, const CameraSp
   image.intrinsics = k;
   image.X_WC = X_WC;
   const size_t row = static_cast<size_t>(w) * 3;
+  BeginPass();
   readback_.resize(row * h);
   g_.PixelStorei(GL_PACK_ALIGNMENT, 1);
   g_.ReadBuffer(GL_COLOR_ATTACHMENT0);
@@ -977,6 +1050,7 @@ CameraImage OsmesaRenderer::Render(const Eigen::Isometry3d& X_WC, const CameraSp
             d > 0.0f ? d : std::numeric_limits<float>::infinity();
       }
   }
+  EndPass(&stats_.readback_pass);
   CheckGl("rendering");
   stats_.cpu_s = SecondsSince(t0);
   return image;

@@ -214,6 +214,67 @@ TEST_CASE("The same scene and pose give the same bytes, from one renderer or two
   CHECK(a->last_stats().rocks > 0);
 }
 
+TEST_CASE("The shadow map is reused only for the same light volume, with the same bytes") {
+  if (!kHasOsmesa) return;
+  auto t = testing::FlatPlane(160, 160, 0.2, 0.0);
+  for (int i = 0; i < 8; ++i)
+    t.rocks.push_back(
+        testing::BoxRock(i, {8.0 + 2.0 * i, 14.0 + (i % 3), 0.0}, 0.3, 0.2, 0.5, 0.1, 0.3 * i));
+  const auto X_A = MastCameraPose(t, 3.0, 16.0, 0.0, 1.85, 12.0 * kDeg);
+  const auto X_B = MastCameraPose(t, 4.0, 16.0, 0.1, 1.85, 12.0 * kDeg);
+  auto r = MakeRenderer(t, PlainSettings());
+  const auto a1 = r->Render(X_A, SmallCamera());
+  CHECK_FALSE(r->last_stats().shadow_map_reused);
+  CHECK(r->last_stats().shadow_triangles > 0);
+  // the same pose again: the fitted light volume is the same, so is the map
+  const auto a2 = r->Render(X_A, SmallCamera());
+  CHECK(r->last_stats().shadow_map_reused);
+  CHECK(r->last_stats().shadow_triangles == 0);
+  CHECK(a1.rgb == a2.rgb);
+  // another pose: a new map, the same bytes as a renderer that never saw pose A
+  const auto b1 = r->Render(X_B, SmallCamera());
+  CHECK_FALSE(r->last_stats().shadow_map_reused);
+  auto fresh = MakeRenderer(t, PlainSettings());
+  CHECK(fresh->Render(X_B, SmallCamera()).rgb == b1.rgb);
+}
+
+TEST_CASE("Profiling counts the fragments of each pass without changing the image") {
+  if (!kHasOsmesa) return;
+  auto t = testing::FlatPlane(120, 120, 0.25, 0.0);
+  t.rocks.push_back(testing::BoxRock(1, {9.0, 15.0, 0.0}, 0.4, 0.4, 0.6, 0.1, 0.2));
+  const auto X_WC = MastCameraPose(t, 3.0, 15.0, 0.0, 1.85, 10.0 * kDeg);
+  auto r = MakeRenderer(t, PlainSettings());
+  const auto plain = r->Render(X_WC, SmallCamera());
+  CHECK(r->last_stats().terrain_pass.fragments == 0);
+  auto q = MakeRenderer(t, PlainSettings());
+  q->set_profiling(true);
+  const auto profiled = q->Render(X_WC, SmallCamera());
+  const auto& s = q->last_stats();
+  CHECK(profiled.rgb == plain.rgb);
+  // the sky triangle covers the whole image; terrain and rock fragments at least where they show
+  CHECK(s.sky_pass.fragments >= 160 * 120);
+  CHECK(s.terrain_pass.fragments > 160 * 120 / 3);
+  CHECK(s.rock_pass.fragments > 0);
+  CHECK(s.shadow_pass.fragments > 0);
+  CHECK(s.terrain_pass.s > 0.0);
+}
+
+TEST_CASE("A camera larger than 1280 × 960 is refused by Render, naming the field") {
+  if (!kHasOsmesa) return;
+  auto r = MakeRenderer(testing::FlatPlane(20, 20, 0.5, 0.0), PlainSettings());
+  CameraSpec c = SmallCamera();
+  c.width_px = 4096;
+  CHECK_THROWS_WITH_AS(r->Render(Eigen::Isometry3d::Identity(), c), doctest::Contains("width_px"),
+                       std::invalid_argument);
+  c.width_px = 160, c.height_px = 2000;
+  CHECK_THROWS_WITH_AS(r->Render(Eigen::Isometry3d::Identity(), c), doctest::Contains("height_px"),
+                       std::invalid_argument);
+  // and the renderer still works afterwards
+  c.height_px = 120;
+  CHECK(r->Render(MastCameraPose(testing::FlatPlane(20, 20, 0.5, 0.0), 2, 5, 0, 1.85, 0.2), c)
+            .rgb.size() == 160u * 120u * 3u);
+}
+
 TEST_CASE("A raster beyond the texture limit or the memory budget is refused with a clear error") {
   if (!kHasOsmesa) return;
   const auto wide = testing::FlatPlane(20000, 4, 0.1, 0.0);
