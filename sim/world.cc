@@ -1,18 +1,23 @@
 #include "sim/world.h"
 
-#include <BulletCollision/CollisionDispatch/btInternalEdgeUtility.h>
+#include <BulletCollision/NarrowPhaseCollision/btContinuousConvexCollision.h>
+#include <BulletCollision/NarrowPhaseCollision/btGjkEpaPenetrationDepthSolver.h>
 #include <BulletCollision/NarrowPhaseCollision/btRaycastCallback.h>
+#include <BulletCollision/NarrowPhaseCollision/btVoronoiSimplexSolver.h>
 #include <LinearMath/btGeometryUtil.h>
 #include <btBulletDynamicsCommon.h>
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <sstream>
 #include <thread>
 
 #include "sim/bullet_conversions.h"
 #include "sim/demand.h"
+#include "sim/hull_planes.h"
+#include "sim/sphere_sweep.h"
 #include "sim/validate.h"
 
 namespace rover::sim {
@@ -47,17 +52,6 @@ constexpr int kTerrainIndex = -1;  // btCollisionObject user index: terrain tile
 constexpr int kChassisIndex = -2;  // the rover
 constexpr int kBodyChild = 0;      // compound child 0 is the body box, 1..6 the wheels
 
-// internal-edge contact correction (Bullet's InternalEdgeDemo): smooths the normals of contacts
-// on shared triangle edges so bodies do not jolt at edges.
-bool AdjustInternalEdges(btManifoldPoint& cp, const btCollisionObjectWrapper* w0, int part0,
-                         int index0, const btCollisionObjectWrapper* w1, int part1, int index1) {
-  if (w1->getCollisionShape()->getShapeType() == TRIANGLE_SHAPE_PROXYTYPE)
-    btAdjustInternalEdgeContacts(cp, w1, w0, part1, index1);
-  else if (w0->getCollisionShape()->getShapeType() == TRIANGLE_SHAPE_PROXYTYPE)
-    btAdjustInternalEdgeContacts(cp, w0, w1, part0, index0);
-  return false;
-}
-
 // the closest triangle hit of one tile
 struct ClosestTriangleHit : public btTriangleRaycastCallback {
   ClosestTriangleHit(const btVector3& from, const btVector3& to)
@@ -69,19 +63,37 @@ struct ClosestTriangleHit : public btTriangleRaycastCallback {
   bool hit{false};
 };
 
-// a sweep that sees only static geometry (terrain and rocks)
-struct StaticSweep : public btCollisionWorld::ClosestConvexResultCallback {
-  StaticSweep(const btVector3& from, const btVector3& to)
-      : btCollisionWorld::ClosestConvexResultCallback(from, to) {
-    m_collisionFilterGroup = btBroadphaseProxy::DefaultFilter;
-    m_collisionFilterMask = btBroadphaseProxy::StaticFilter;
-  }
-};
-
 double Clamp1(double x) { return std::clamp(x, -1.0, 1.0); }
 
 double MoveToward(double current, double target, double max_delta) {
   return current + std::clamp(target - current, -max_delta, max_delta);
+}
+
+// the dynamics world with one hook between contact generation and the solver
+class RoverDynamicsWorld : public btDiscreteDynamicsWorld {
+ public:
+  using btDiscreteDynamicsWorld::btDiscreteDynamicsWorld;
+  void performDiscreteCollisionDetection() override {
+    btDiscreteDynamicsWorld::performDiscreteCollisionDetection();
+    if (after_collision) after_collision();
+  }
+  std::function<void()> after_collision;
+};
+
+// Möller–Trumbore ray–triangle intersection (two-sided): the fraction along o + t d, or −1
+double RayTriangle(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& p0,
+                   const Eigen::Vector3d& p1, const Eigen::Vector3d& p2) {
+  const Eigen::Vector3d e1 = p1 - p0, e2 = p2 - p0, h = d.cross(e2);
+  const double det = e1.dot(h);
+  if (std::abs(det) < 1e-15) return -1.0;
+  const double inv = 1.0 / det;
+  const Eigen::Vector3d sv = o - p0;
+  const double u = inv * sv.dot(h);
+  if (u < 0.0 || u > 1.0) return -1.0;
+  const Eigen::Vector3d q = sv.cross(e1);
+  const double v = inv * d.dot(q);
+  if (v < 0.0 || u + v > 1.0) return -1.0;
+  return inv * e2.dot(q);
 }
 
 }  // namespace
@@ -93,7 +105,6 @@ struct World::Impl {
     std::vector<int> indices;        // 3 per triangle
     std::unique_ptr<btTriangleIndexVertexArray> mesh;
     std::unique_ptr<btBvhTriangleMeshShape> shape;
-    std::unique_ptr<btTriangleInfoMap> edge_info;
     std::unique_ptr<btCollisionObject> object;
     Eigen::Vector2d min_m, max_m;  // xy bounds
     double min_z{0}, max_z{0};
@@ -105,6 +116,7 @@ struct World::Impl {
     Eigen::Vector3d center_W{0, 0, 0};
     double radius_m{0.0};
     int id{0};
+    bool in_world{false};  // in the dynamics world (near the rover)
   };
   // one collision world per ray-casting thread, holding its own objects over the shared shapes
   struct QueryWorld {
@@ -123,7 +135,31 @@ struct World::Impl {
   void BuildRocks();
   void BuildRover(const Pose2Spec& start);
   void BuildQueryWorlds();
-  void EnsureEdgeInfoNear(const Eigen::Vector3d& p_W);
+  // the first ground contact of the wheel sphere swept from `from` to `to` (terrain grid in
+  // closed form, rocks near the sweep by Bullet's continuous convex cast)
+  struct GroundHit {
+    bool hit{false};
+    double fraction{1.0};
+    Eigen::Vector3d p_W{0, 0, 0}, n_W{0, 0, 1};
+    int rock_id{-1};
+  };
+  GroundHit SweepGround(const Eigen::Vector3d& from, const Eigen::Vector3d& to);
+  // the first ground hit of the segment from → to (terrain grid and exact rock hulls)
+  GroundHit RayGround(const Eigen::Vector3d& from, const Eigen::Vector3d& to);
+  // quads of the terrain grid whose xy box meets [lo, hi]; false when none does
+  bool QuadRange(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int* i0, int* i1, int* j0,
+                 int* j1) const;
+  // lattice vertex (i, j) exactly as the tiles store it
+  Eigen::Vector3d GridVertex(int i, int j) const {
+    return {lattice_xm[i], lattice_ym[j],
+            terrain.height_m[terrain.grid.Index(lattice_ix[i], lattice_iy[j])]};
+  }
+  // calls fn(k) once for every rock whose bins meet the xy box [lo, hi]
+  template <class Fn>
+  void ForRocksNear(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Fn& fn);
+  void DropClimbableWheelContacts();
+  // keeps in the dynamics world exactly the rocks the chassis could touch before the next update
+  void UpdateNearRocks(bool force);
   void UpdateWheels();
   void CollectContacts();
   bool CheckBlowUp();
@@ -146,13 +182,24 @@ struct World::Impl {
   std::unique_ptr<btCollisionDispatcher> dispatcher;
   std::unique_ptr<btDbvtBroadphase> broadphase;
   std::unique_ptr<btSequentialImpulseConstraintSolver> solver;
-  std::unique_ptr<btDiscreteDynamicsWorld> world;
+  std::unique_ptr<RoverDynamicsWorld> world;
 
   // static geometry
   std::vector<Tile> tiles;
   int tiles_x{0}, tiles_y{0};
   Eigen::Vector2d mesh_min{0, 0}, mesh_max{0, 0};
   double tile_size_m{1.0};
+  // the mesh lattice: raster cell index and (float-rounded, as in the tiles) coordinate per
+  // vertex column / row
+  std::vector<int> lattice_ix, lattice_iy;
+  std::vector<double> lattice_xm, lattice_ym;
+  std::vector<Eigen::Vector3d> sweep_vertices;  // scratch of SweepGround (no allocation per step)
+  std::vector<unsigned> rock_stamp;             // ForRocksNear: visited mark per rock
+  unsigned stamp{0};
+  // the rocks in the dynamics world: those within reach of the chassis around near_center
+  std::vector<int> near_rocks, near_scratch;
+  Eigen::Vector3d near_center{0, 0, 0};
+  double chassis_reach_m{0.0};  // bounding radius of the chassis shape about the COM
   std::vector<RockBody> rocks;
   // rock lookup for rays: a 2D grid of bins listing the rocks whose bounding disc overlaps it
   double rock_bin_m{2.0};
@@ -168,6 +215,7 @@ struct World::Impl {
   std::unique_ptr<btSphereShape> sweep_shape;
   Eigen::Isometry3d X_BR{Eigen::Isometry3d::Identity()};  // R in the chassis (COM) frame
   std::array<double, RoverModel::kNumWheels> prev_suspension{};
+  std::array<Eigen::Vector3d, RoverModel::kNumWheels> wheel_hub_B;  // hubs at rest, chassis frame
   btVector3 prev_velocity{0, 0, 0};
 
   std::vector<QueryWorld> query_worlds;
@@ -183,7 +231,7 @@ World::Impl::~Impl() {
     for (auto& tile : tiles)
       if (tile.object) world->removeCollisionObject(tile.object.get());
     for (auto& rock : rocks)
-      if (rock.object) world->removeCollisionObject(rock.object.get());
+      if (rock.in_world) world->removeCollisionObject(rock.object.get());
   }
   for (auto& q : query_worlds)
     for (auto& o : q.objects) q.world->removeCollisionObject(o.get());
@@ -210,6 +258,12 @@ void World::Impl::BuildTerrain() {
     return v;
   };
   const std::vector<int> lx = lattice(g.size_x), ly = lattice(g.size_y);
+  lattice_ix = lx;
+  lattice_iy = ly;
+  for (int i : lx)
+    lattice_xm.push_back(static_cast<double>(static_cast<btScalar>(g.CenterOf(i, 0).x())));
+  for (int j : ly)
+    lattice_ym.push_back(static_cast<double>(static_cast<btScalar>(g.CenterOf(0, j).y())));
   const int quads_x = static_cast<int>(lx.size()) - 1, quads_y = static_cast<int>(ly.size()) - 1;
   const int tc = params.tile_cells;
   tiles_x = (quads_x + tc - 1) / tc;
@@ -258,8 +312,7 @@ void World::Impl::BuildTerrain() {
       tile.object->setUserIndex(kTerrainIndex);
       tile.object->setFriction(static_cast<btScalar>(model.soil.friction_coefficient));
       tile.object->setCollisionFlags(tile.object->getCollisionFlags() |
-                                     btCollisionObject::CF_STATIC_OBJECT |
-                                     btCollisionObject::CF_CUSTOM_MATERIAL_CALLBACK);
+                                     btCollisionObject::CF_STATIC_OBJECT);
       tile.object->setActivationState(ISLAND_SLEEPING);  // static: no AABB update per step
       world->addCollisionObject(tile.object.get(), btBroadphaseProxy::StaticFilter,
                                 btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter);
@@ -290,11 +343,15 @@ void World::Impl::BuildRocks() {
       body.radius_m = std::max(body.radius_m, (p_W - mean).norm());
     }
     body.center_W = mean;
-    btGeometryUtil::getPlaneEquationsFromVertices(verts, planes);
-    for (int i = 0; i < planes.size(); ++i) {
-      const Eigen::Vector3d n = bt::ToEigen(planes[i]);
+    std::vector<Eigen::Vector3d> hull_W;
+    for (const auto& v : r.hull_R) hull_W.push_back(X_WRk * v);
+    body.planes_W = ConvexHullPlanes(hull_W);  // see sim/hull_planes.h for why not btGeometryUtil
+    for (const Eigen::Vector4d& pl : body.planes_W) {
       // plane in the local frame: n·q + d = 0 with q = p − mean
-      body.planes_W.emplace_back(n.x(), n.y(), n.z(), planes[i][3] - n.dot(mean));
+      btVector3 local(static_cast<btScalar>(pl.x()), static_cast<btScalar>(pl.y()),
+                      static_cast<btScalar>(pl.z()));
+      local[3] = static_cast<btScalar>(pl.w() + pl.head<3>().dot(mean));
+      planes.push_back(local);
     }
     for (int i = 0; i < planes.size(); ++i) planes[i][3] += static_cast<btScalar>(kMargin);
     btGeometryUtil::getVerticesFromPlaneEquations(planes, shrunk);
@@ -316,11 +373,11 @@ void World::Impl::BuildRocks() {
     body.object->setCollisionFlags(body.object->getCollisionFlags() |
                                    btCollisionObject::CF_STATIC_OBJECT);
     body.object->setActivationState(ISLAND_SLEEPING);  // static: no AABB update per step
-    world->addCollisionObject(body.object.get(), btBroadphaseProxy::StaticFilter,
-                              btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter);
+    // not in the dynamics world yet: UpdateNearRocks() adds the rocks near the rover
     rock_index_of_id[r.id] = static_cast<int>(rocks.size());
     rocks.push_back(std::move(body));
   }
+  rock_stamp.assign(rocks.size(), 0u);
   // bins for the ray caster
   const double sx = terrain.grid.size_x * terrain.grid.resolution_m;
   const double sy = terrain.grid.size_y * terrain.grid.resolution_m;
@@ -419,6 +476,13 @@ void World::Impl::BuildRover(const Pose2Spec& start) {
                       btBroadphaseProxy::StaticFilter);
   sweep_shape = std::make_unique<btSphereShape>(static_cast<btScalar>(w.radius_m));
   for (auto& p : prev_suspension) p = 0.0;
+  {
+    btVector3 c;
+    btScalar radius;
+    chassis_shape->getBoundingSphere(c, radius);
+    chassis_reach_m = static_cast<double>(radius + c.length());
+  }
+  for (int i = 0; i < RoverModel::kNumWheels; ++i) wheel_hub_B[i] = X_BR * model.WheelHub_R(i);
   state.X_WR = X_WR;
 }
 
@@ -444,17 +508,242 @@ void World::Impl::BuildQueryWorlds() {
   }
 }
 
-void World::Impl::EnsureEdgeInfoNear(const Eigen::Vector3d& p_W) {
-  // internal-edge info for the tiles within reach of the rover (built once per tile: it costs
-  // ~1 µs per triangle and as much memory as the BVH, so a 400 m scene builds only what it drives)
-  const double reach = 0.5 * tile_size_m + model.chassis.overall_length_m;
-  for (auto& tile : tiles) {
-    if (tile.edge_info) continue;
-    if (p_W.x() < tile.min_m.x() - reach || p_W.x() > tile.max_m.x() + reach ||
-        p_W.y() < tile.min_m.y() - reach || p_W.y() > tile.max_m.y() + reach)
-      continue;
-    tile.edge_info = std::make_unique<btTriangleInfoMap>();
-    btGenerateInternalEdgeInfo(tile.shape.get(), tile.edge_info.get());
+bool World::Impl::QuadRange(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int* i0, int* i1,
+                            int* j0, int* j1) const {
+  if (hi.x() < lattice_xm.front() || lo.x() > lattice_xm.back() || hi.y() < lattice_ym.front() ||
+      lo.y() > lattice_ym.back())
+    return false;
+  // the lattice is regular at mesh_resolution_m except for a shorter last step
+  const int qx = static_cast<int>(lattice_xm.size()) - 1,
+            qy = static_cast<int>(lattice_ym.size()) - 1;
+  auto quad = [this](double v, double v0, int n) {
+    return std::clamp(static_cast<int>(std::floor((v - v0) / params.mesh_resolution_m)), 0, n - 1);
+  };
+  *i0 = quad(lo.x(), lattice_xm.front(), qx);
+  *i1 = quad(hi.x(), lattice_xm.front(), qx);
+  *j0 = quad(lo.y(), lattice_ym.front(), qy);
+  *j1 = quad(hi.y(), lattice_ym.front(), qy);
+  return true;
+}
+
+template <class Fn>
+void World::Impl::ForRocksNear(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Fn& fn) {
+  if (rocks.empty()) return;
+  auto bin = [this](double v, int n) {
+    return std::clamp(static_cast<int>(std::floor(v / rock_bin_m)), 0, n - 1);
+  };
+  const int x0 = bin(lo.x(), rock_bins_x), x1 = bin(hi.x(), rock_bins_x);
+  const int y0 = bin(lo.y(), rock_bins_y), y1 = bin(hi.y(), rock_bins_y);
+  if (++stamp == 0) {  // wrapped: clear the marks
+    std::fill(rock_stamp.begin(), rock_stamp.end(), 0u);
+    stamp = 1;
+  }
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x)
+      for (int k : rock_bins[y * rock_bins_x + x]) {
+        if (rock_stamp[k] == stamp) continue;
+        rock_stamp[k] = stamp;
+        fn(k);
+      }
+}
+
+World::Impl::GroundHit World::Impl::SweepGround(const Eigen::Vector3d& from,
+                                                const Eigen::Vector3d& to) {
+  const double r = model.wheels.radius_m;
+  SphereSweep sweep(from, to, r);
+  const Eigen::Vector3d lo = sweep.min_corner(), hi = sweep.max_corner();
+  // terrain: every face, edge and vertex of the grid quads under the swept sphere, once each
+  // (a quad's triangles are (a, b, d) and (a, d, c), as BuildTerrain makes them)
+  int i0, i1, j0, j1;
+  if (QuadRange(lo, hi, &i0, &i1, &j0, &j1)) {
+    // the swept sphere's xy shadow lies in the disc (m, reach): features outside it are skipped
+    const Eigen::Vector2d m = 0.5 * (from + to).head<2>();
+    const double reach = r + 0.5 * (to - from).head<2>().norm() + 1e-6;
+    const double reach2 = reach * reach;
+    auto near_point = [&](const Eigen::Vector3d& p) {
+      return (p.head<2>() - m).squaredNorm() <= reach2;
+    };
+    auto near_segment = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
+      const Eigen::Vector2d e = (q - p).head<2>(), w = m - p.head<2>();
+      const double u = std::clamp(w.dot(e) / std::max(e.squaredNorm(), 1e-18), 0.0, 1.0);
+      return (w - u * e).squaredNorm() <= reach2;
+    };
+    auto near_quad = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& d) {
+      const double dx = std::max({a.x() - m.x(), 0.0, m.x() - d.x()});
+      const double dy = std::max({a.y() - m.y(), 0.0, m.y() - d.y()});
+      return dx * dx + dy * dy <= reach2;
+    };
+    const int nx = i1 - i0 + 2, ny = j1 - j0 + 2;
+    sweep_vertices.resize(static_cast<std::size_t>(nx) * ny);
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) sweep_vertices[j * nx + i] = GridVertex(i0 + i, j0 + j);
+    for (int j = 0; j < ny; ++j) {
+      for (int i = 0; i < nx; ++i) {
+        const Eigen::Vector3d& a = sweep_vertices[j * nx + i];
+        if (near_point(a)) sweep.Vertex(a);
+        if (i + 1 < nx) {
+          const Eigen::Vector3d& b = sweep_vertices[j * nx + i + 1];
+          if (near_segment(a, b)) sweep.Edge(a, b);
+        }
+        if (j + 1 < ny) {
+          const Eigen::Vector3d& c = sweep_vertices[(j + 1) * nx + i];
+          if (near_segment(a, c)) sweep.Edge(a, c);
+        }
+        if (i + 1 < nx && j + 1 < ny) {
+          const Eigen::Vector3d& d = sweep_vertices[(j + 1) * nx + i + 1];
+          if (!near_quad(a, d)) continue;
+          const Eigen::Vector3d& b = sweep_vertices[j * nx + i + 1];
+          const Eigen::Vector3d& c = sweep_vertices[(j + 1) * nx + i];
+          if (near_segment(a, d)) sweep.Edge(a, d);
+          sweep.Face(a, b, d);
+          sweep.Face(a, d, c);
+        }
+      }
+    }
+  }
+  GroundHit out;
+  if (sweep.hit()) {
+    out.hit = true;
+    out.fraction = sweep.fraction();
+    out.p_W = sweep.point();
+    out.n_W = sweep.normal();
+  }
+  // rocks whose bounding sphere comes within reach of the swept sphere: Bullet's continuous
+  // convex cast against the hull, as btCollisionWorld::objectQuerySingle does for a sweep
+  const Eigen::Vector3d d = to - from;
+  const double dd = std::max(d.squaredNorm(), 1e-18);
+  const btTransform from_T(btQuaternion::getIdentity(), bt::ToBt(from));
+  const btTransform to_T(btQuaternion::getIdentity(), bt::ToBt(to));
+  ForRocksNear(lo, hi, [&](int k) {
+    const RockBody& rb = rocks[k];
+    const double s = std::clamp((rb.center_W - from).dot(d) / dd, 0.0, 1.0);
+    if ((from + s * d - rb.center_W).norm() > rb.radius_m + r + 0.05) return;
+    btConvexCast::CastResult cast;
+    cast.m_allowedPenetration = 0;
+    btVoronoiSimplexSolver simplex;
+    btGjkEpaPenetrationDepthSolver epa;
+    btContinuousConvexCollision caster(sweep_shape.get(), rb.shape.get(), &simplex, &epa);
+    const btTransform& T_rock = rb.object->getWorldTransform();
+    if (!caster.calcTimeOfImpact(from_T, to_T, T_rock, T_rock, cast)) return;
+    if (cast.m_normal.length2() <= btScalar(0.0001)) return;
+    if (cast.m_fraction >= out.fraction && out.hit) return;
+    if (cast.m_fraction > 1) return;
+    out.hit = true;
+    out.fraction = cast.m_fraction;
+    out.p_W = bt::ToEigen(cast.m_hitPoint);
+    out.n_W = bt::ToEigen(cast.m_normal.normalized());
+    out.rock_id = rb.id;
+  });
+  return out;
+}
+
+World::Impl::GroundHit World::Impl::RayGround(const Eigen::Vector3d& from,
+                                              const Eigen::Vector3d& to) {
+  const Eigen::Vector3d d = to - from;
+  const Eigen::Vector3d lo = from.cwiseMin(to), hi = from.cwiseMax(to);
+  GroundHit out;
+  int i0, i1, j0, j1;
+  if (QuadRange(lo, hi, &i0, &i1, &j0, &j1)) {
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) {
+        const Eigen::Vector3d a = GridVertex(i, j), b = GridVertex(i + 1, j),
+                              c = GridVertex(i, j + 1), e = GridVertex(i + 1, j + 1);
+        for (const auto& [p0, p1, p2] : {std::tuple{&a, &b, &e}, std::tuple{&a, &e, &c}}) {
+          const double t = RayTriangle(from, d, *p0, *p1, *p2);
+          if (t < 0.0 || t > 1.0 || (out.hit && t >= out.fraction)) continue;
+          out.hit = true;
+          out.fraction = t;
+          out.p_W = from + t * d;
+          out.n_W = (*p1 - *p0).cross(*p2 - *p0).normalized();
+          if (out.n_W.dot(d) > 0.0) out.n_W = -out.n_W;
+        }
+      }
+  }
+  // rocks: clip the segment by the hull's face planes
+  ForRocksNear(lo, hi, [&](int k) {
+    const RockBody& rb = rocks[k];
+    double t0 = 0.0, t1 = out.hit ? out.fraction : 1.0;
+    Eigen::Vector3d n(0, 0, 1);
+    for (const auto& pl : rb.planes_W) {
+      const double denom = pl.head<3>().dot(d), dist = pl.head<3>().dot(from) + pl.w();
+      if (std::abs(denom) < 1e-15) {
+        if (dist > 0) return;
+        continue;
+      }
+      const double tp = -dist / denom;
+      if (denom < 0) {
+        if (tp > t0) t0 = tp, n = pl.head<3>();
+      } else {
+        t1 = std::min(t1, tp);
+      }
+      if (t0 > t1) return;
+    }
+    if (out.hit && t0 >= out.fraction) return;
+    out.hit = true;
+    out.fraction = t0;
+    out.p_W = from + t0 * d;
+    out.n_W = n;
+    out.rock_id = rb.id;
+  });
+  return out;
+}
+
+void World::Impl::UpdateNearRocks(bool force) {
+  // Bullet walks every collision object of the world each step (AABB refresh, simulation
+  // islands): with 25k static rocks that cost more than the rover's dynamics. The rocks the
+  // chassis can touch are those within its bounding radius; they are refreshed whenever the
+  // chassis has moved half the slack since the last refresh, so none is missing in between.
+  constexpr double kSlack = 1.0;
+  const Eigen::Vector3d com = bt::ToEigen(chassis->getWorldTransform().getOrigin());
+  if (!force && (com - near_center).norm() < 0.5 * kSlack) return;
+  near_center = com;
+  const double reach = chassis_reach_m + kSlack;
+  near_scratch.clear();
+  ForRocksNear(com - Eigen::Vector3d::Constant(reach + rock_bin_m),
+               com + Eigen::Vector3d::Constant(reach + rock_bin_m), [&](int k) {
+                 if ((rocks[k].center_W - com).norm() <= reach + rocks[k].radius_m)
+                   near_scratch.push_back(k);
+               });
+  std::sort(near_scratch.begin(), near_scratch.end());
+  // remove the rocks left behind, then add the new ones, in index order (deterministic)
+  for (int k : near_rocks)
+    if (!std::binary_search(near_scratch.begin(), near_scratch.end(), k)) {
+      world->removeCollisionObject(rocks[k].object.get());
+      rocks[k].in_world = false;
+    }
+  for (int k : near_scratch)
+    if (!rocks[k].in_world) {
+      world->addCollisionObject(rocks[k].object.get(), btBroadphaseProxy::StaticFilter,
+                                btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter);
+      rocks[k].in_world = true;
+    }
+  near_rocks.swap(near_scratch);
+}
+
+void World::Impl::DropClimbableWheelContacts() {
+  // the chassis holds each wheel's unclimbable part at the rest position; with the suspension
+  // compressed by x the wheel's bottom is x higher than at rest, so a contact on that part lower
+  // than max_step_m above the wheel's actual bottom is one the wheel climbs (its sweep rolls on
+  // it): drop it before the solver sees it
+  const SuspensionParams& sp = model.suspension;
+  const btTransform& T_WB = chassis->getWorldTransform();
+  const int n = dispatcher->getNumManifolds();
+  for (int m = 0; m < n; ++m) {
+    btPersistentManifold* pm = dispatcher->getManifoldByIndexInternal(m);
+    const bool chassis_is_0 = pm->getBody0() == chassis.get();
+    if (!chassis_is_0 && pm->getBody1() != chassis.get()) continue;
+    for (int j = pm->getNumContacts() - 1; j >= 0; --j) {
+      const btManifoldPoint& pt = pm->getContactPoint(j);
+      const int child = chassis_is_0 ? pt.m_index0 : pt.m_index1;
+      if (child == kBodyChild) continue;
+      const int wheel = child - 1;
+      // the other object's point, in the chassis frame, above the wheel's bottom now
+      const btVector3 p_B =
+          T_WB.invXform(chassis_is_0 ? pt.getPositionWorldOnB() : pt.getPositionWorldOnA());
+      const double bottom_B =
+          wheel_hub_B[wheel].z() - model.wheels.radius_m + prev_suspension[wheel];
+      if (p_B.z() - bottom_B <= sp.max_step_m + 1e-3) pm->removeContactPoint(j);
+    }
   }
 }
 
@@ -498,15 +787,12 @@ void World::Impl::UpdateWheels() {
                                       -dp.max_wheel_speed_radps, dp.max_wheel_speed_radps);
 
     // ground: sweep the wheel sphere from the top to the bottom of its travel
-    const Eigen::Vector3d hub_B = X_BR * hub_R;
+    const Eigen::Vector3d& hub_B = wheel_hub_B[i];
     const btVector3 top_W =
         T_WB * bt::ToBt(Eigen::Vector3d(hub_B + Eigen::Vector3d(0, 0, sp.max_step_m)));
     const btVector3 bottom_W =
         T_WB * bt::ToBt(Eigen::Vector3d(hub_B - Eigen::Vector3d(0, 0, sp.droop_m)));
-    const btTransform from(btQuaternion::getIdentity(), top_W),
-        to(btQuaternion::getIdentity(), bottom_W);
-    StaticSweep sweep(top_W, bottom_W);
-    world->convexSweepTest(sweep_shape.get(), from, to, sweep, 0);
+    GroundHit ground = SweepGround(bt::ToEigen(top_W), bt::ToEigen(bottom_W));
 
     double load = 0.0, k_long = 0.0, k_lat = 0.0, v_x = 0.0, v_y = 0.0, mu_n = 0.0, c_rr = 0.0;
     btVector3 f_t(0, 0, 0), l_t(0, 0, 0), p_c(0, 0, 0);
@@ -514,28 +800,20 @@ void World::Impl::UpdateWheels() {
     ws.rock_id = -1;
     // a hit higher than max_step_m above the wheel's bottom where it is now is a face the wheel
     // cannot climb: stand on the ground under the hub (the face meets the chassis' wheel shape)
-    bool hit = sweep.hasHit();
-    double fraction = sweep.m_closestHitFraction;
-    btVector3 hit_point = sweep.m_hitPointWorld, hit_normal = sweep.m_hitNormalWorld;
-    const btCollisionObject* hit_object = sweep.m_hitCollisionObject;
+    bool hit = ground.hit;
+    double fraction = ground.fraction;
     if (hit) {
       const btVector3 bottom_now =
           top_W - up_W * static_cast<btScalar>(sp.max_step_m - prev_suspension[i] + r);
-      const double step_up = (hit_point - bottom_now).dot(up_W);
+      const double step_up = (bt::ToBt(ground.p_W) - bottom_now).dot(up_W);
       if (step_up > sp.max_step_m + 1e-3) {
         const btVector3 ray_to = bottom_W - up_W * static_cast<btScalar>(r);
-        btCollisionWorld::ClosestRayResultCallback ray(top_W, ray_to);
-        ray.m_collisionFilterGroup = btBroadphaseProxy::DefaultFilter;
-        ray.m_collisionFilterMask = btBroadphaseProxy::StaticFilter;
-        world->rayTest(top_W, ray_to, ray);
-        hit = ray.hasHit();
+        ground = RayGround(bt::ToEigen(top_W), bt::ToEigen(ray_to));
+        hit = ground.hit;
         if (hit) {
           // hub one radius above the ground point, as a fraction of the travel
-          const double drop = ray.m_closestHitFraction * (travel + r) - r;
+          const double drop = ground.fraction * (travel + r) - r;
           fraction = std::clamp(drop / travel, 0.0, 1.0);
-          hit_point = ray.m_hitPointWorld;
-          hit_normal = ray.m_hitNormalWorld;
-          hit_object = ray.m_collisionObject;
         }
       }
     }
@@ -546,8 +824,8 @@ void World::Impl::UpdateWheels() {
       ws.suspension_m = x;
       load = std::clamp(static_load + sp.stiffness_npm * x + sp.damping_nspm * x_rate, 0.0,
                         sp.max_force_n);
-      p_c = hit_point;
-      btVector3 n = hit_normal;
+      p_c = bt::ToBt(ground.p_W);
+      btVector3 n = bt::ToBt(ground.n_W);
       if (n.length2() < 1e-12f) n = up_W;
       n.normalize();
       // wheel heading projected on the contact plane
@@ -564,9 +842,9 @@ void World::Impl::UpdateWheels() {
       const double v_ref = std::max(std::abs(v_x), soil.slip_reference_speed_mps);
       k_long = mu_n / (soil.slip_at_peak * v_ref);
       k_lat = mu_n / (soil.slip_angle_at_peak_rad * v_ref);
-      const auto ground = terrain.ClassAt(bt::ToEigen(p_c).head<2>());
-      c_rr = soil.rolling_resistance[ground ? static_cast<int>(*ground) : 0];
-      const int user = hit_object->getUserIndex();
+      const auto ground_class = terrain.ClassAt(bt::ToEigen(p_c).head<2>());
+      c_rr = soil.rolling_resistance[ground_class ? static_cast<int>(*ground_class) : 0];
+      const int user = ground.rock_id;
       ws.in_contact = load > 0.0;
       ws.rock_id = user >= 0 ? user : -1;
       ws.contact_W = bt::ToEigen(p_c);
@@ -826,13 +1104,13 @@ World::World(const TerrainModel& terrain, const RoverModel& model, const WorldPa
   Impl& m = *impl_;
   m.dt = 1.0 / params.physics_rate_hz;
   m.gravity = terrain.spec.gravity_mps2;
-  gContactAddedCallback = AdjustInternalEdges;
   m.config = std::make_unique<btDefaultCollisionConfiguration>();
   m.dispatcher = std::make_unique<btCollisionDispatcher>(m.config.get());
   m.broadphase = std::make_unique<btDbvtBroadphase>();
   m.solver = std::make_unique<btSequentialImpulseConstraintSolver>();
-  m.world = std::make_unique<btDiscreteDynamicsWorld>(m.dispatcher.get(), m.broadphase.get(),
-                                                      m.solver.get(), m.config.get());
+  m.world = std::make_unique<RoverDynamicsWorld>(m.dispatcher.get(), m.broadphase.get(),
+                                                 m.solver.get(), m.config.get());
+  m.world->after_collision = [&m] { m.DropClimbableWheelContacts(); };
   m.world->setGravity(btVector3(0, 0, static_cast<btScalar>(-m.gravity)));
   m.world->getSolverInfo().m_numIterations = 10;
   // only the chassis moves: without this Bullet recomputes every rock's AABB every step
@@ -840,9 +1118,9 @@ World::World(const TerrainModel& terrain, const RoverModel& model, const WorldPa
   m.BuildTerrain();
   m.BuildRocks();
   m.BuildRover(start);
+  m.UpdateNearRocks(true);
   m.world->updateAabbs();
   m.BuildQueryWorlds();
-  m.EnsureEdgeInfoNear(m.state.X_WR.translation());
   m.UpdateState();
   m.prev_velocity = btVector3(0, 0, 0);
 }
@@ -867,7 +1145,7 @@ StepStatus World::Step() {
   m.state.applied.yaw_rate_radps =
       MoveToward(m.state.applied.yaw_rate_radps, m.state.command.yaw_rate_radps,
                  d.max_yaw_accel_radps2 * m.dt);
-  if (m.steps % 48 == 0) m.EnsureEdgeInfoNear(m.state.X_WR.translation());
+  m.UpdateNearRocks(false);
   m.UpdateWheels();
   m.world->stepSimulation(static_cast<btScalar>(m.dt), 0, static_cast<btScalar>(m.dt));
   m.t = (m.steps + 1) / m.params.physics_rate_hz;

@@ -3,17 +3,35 @@
 /// of every Bullet object in rovernav (its header has no Bullet types: they live in world.cc).
 ///
 /// Terrain: the TerrainModel's height raster becomes square tiles of btBvhTriangleMeshShape
-/// (quantized BVH) sampled every WorldParams::mesh_resolution_m from the cell centres, with
-/// btAdjustInternalEdgeContacts (internal-edge info is built per tile when the rover first comes
-/// near it). Rocks are static btConvexHullShape bodies. Gravity is TerrainModel::spec.gravity_mps2.
+/// (quantized BVH) sampled every WorldParams::mesh_resolution_m from the cell centres; each quad
+/// of the lattice holds the triangles (a, b, d) and (a, d, c). Rocks are static btConvexHullShape
+/// bodies. Gravity is TerrainModel::spec.gravity_mps2.
 ///
-/// Rover: one rigid chassis (box body + the six wheels at the top of their suspension travel as
-/// cylinders: they block what the wheels cannot climb) with six swept-sphere wheels. Per wheel
-/// and per step: a convex sweep finds the ground between the top and the bottom of the travel,
-/// a spring-damper gives the normal load, the wheel's spin is integrated implicitly against its
-/// motor (speed servo with a torque limit) and the soil (regularised Coulomb traction, rolling
-/// resistance per ground class), and the contact forces are applied to the chassis. Steering is
-/// all-wheel about one centre of rotation (see sim/rover_model.h for why).
+/// Rover: one rigid chassis, Bullet's btRigidBody (box body + per wheel the part of the wheel
+/// higher than max_step_m above its bottom, at the rest position: what the wheel cannot climb)
+/// with six swept-sphere wheels. Per wheel and per step: the first ground contact of the wheel
+/// sphere swept from the top to the bottom of its travel, a spring-damper gives the normal load,
+/// the wheel's spin is integrated implicitly against its motor (speed servo with a torque limit)
+/// and the soil (regularised Coulomb traction, rolling resistance per ground class), and the
+/// contact forces are applied to the chassis. Steering is all-wheel about one centre of rotation
+/// (see sim/rover_model.h for why).
+///
+/// Cost (the physics runs ~25× faster than with Bullet's own sweeps and a world of every rock):
+///  - the wheel sweep meets the terrain in closed form (sim/sphere_sweep.h) on the few lattice
+///    faces, edges and vertices under the wheel, indexed directly from the grid, instead of a
+///    btCollisionWorld::convexSweepTest through the broadphase with GJK per triangle. It is the
+///    exact swept-sphere contact, so a flat stretch gives the face normal and edges no jolt
+///    (no internal-edge correction is needed; the chassis' own, rare, terrain contacts take
+///    Bullet's normals as they come). Rocks near the sweep (rock bins + bounding spheres) get
+///    Bullet's btContinuousConvexCollision as before;
+///  - the dynamics world holds the chassis, the terrain tiles and only the rocks within reach
+///    of the chassis (refreshed whenever it has moved 0.5 m; 1 m of slack), since Bullet walks
+///    every object each step (AABBs, islands); the ray casters' worlds hold every rock.
+/// Chassis–rock and chassis–terrain contacts stay Bullet's (narrowphase, manifolds, solver): a
+/// rock taller than the climbable step blocks, deflects, tips or high-centres the rover. A contact
+/// on a wheel's unclimbable part that lies less than max_step_m above that wheel's bottom as
+/// the suspension holds it now (the part is fixed at rest; a compressed wheel sits higher) is
+/// dropped before the solver: the wheel climbs what lies there.
 ///
 /// Time: a fixed physics step (1 / WorldParams::physics_rate_hz), independent of the caller's
 /// control rate; Step() advances exactly one step. Deterministic: the same terrain, model, start

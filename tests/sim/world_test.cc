@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <random>
 
 #include "sim/rover_sim.h"
 #include "tests/sim/sim_fixtures.h"
@@ -171,6 +172,54 @@ TEST_CASE("Driving at 2 m/s over rocks well below the climbable step raises no h
   CHECK(sim.safety().events().empty());
 }
 
+TEST_CASE("Driving at 2 m/s over rocks 0.6 to 0.9 times the climbable step raises no hazard") {
+  // the chassis holds each wheel's unclimbable part at the rest position: with the suspension
+  // compressed it sits lower than max_step above the ground, and a climbable rock must still
+  // not meet it
+  TerrainModel t = PlaneTerrain(44, 12);
+  const RoverModel model;
+  const double step = model.suspension.max_step_m;
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> frac(0.6, 0.9), size(0.3, 0.6), jitter(-0.15, 0.15);
+  int id = 0;
+  double lowest = 1e9, highest = 0.0;
+  for (double x = 9.0; x < 34.0; x += 1.7) {
+    for (const double side : {1.0, -1.0}) {
+      const double h = frac(rng) * step;
+      lowest = std::min(lowest, h);
+      highest = std::max(highest, h);
+      const double y = 6.0 + side * model.wheels.track_m / 2 + jitter(rng);
+      t.rocks.push_back(BoxRock(id++, {x + (side > 0 ? 0.0 : 0.85), y, 0.0}, size(rng), size(rng),
+                                h, 0.1, jitter(rng)));
+    }
+  }
+  REQUIRE(highest < 0.9 * step + 1e-9);
+  REQUIRE(lowest > 0.6 * step - 1e-9);
+  RoverSim sim(t, model, Params(), {3.0, 6.0, 0.0});
+  sim.StepTo(0.5);
+  sim.SetCommand({2.0, 0.0});
+  int wheel_on_rock_steps = 0;
+  double max_suspension = 0.0;
+  while (sim.time_s() < 20.0) {
+    REQUIRE(sim.Step() == StepStatus::kOk);
+    for (const auto& w : sim.truth().wheels) {
+      wheel_on_rock_steps += w.rock_id >= 0;
+      max_suspension = std::max(max_suspension, w.suspension_m);
+    }
+  }
+  for (const auto& e : sim.safety().events())
+    MESSAGE(std::string(ToString(e.kind))
+            << " " << e.object << " " << e.part << " t=" << e.t_s << " magnitude=" << e.magnitude);
+  MESSAGE(t.rocks.size() << " rocks " << lowest << ".." << highest
+                         << " m; rover at x = " << sim.truth().X_WR.translation().x()
+                         << ", wheels on rocks for " << wheel_on_rock_steps
+                         << " wheel-steps, max suspension " << max_suspension << " m");
+  CHECK(sim.truth().X_WR.translation().x() > 36.0);  // it drove over all of them
+  CHECK(wheel_on_rock_steps > 100);                  // on them, not around them
+  CHECK(max_suspension > 0.6 * step - 0.05);         // the suspension took the steps
+  CHECK(sim.safety().events().empty());
+}
+
 TEST_CASE(
     "A slope steeper than the tilt limit makes the rover slide, stall or tip, with a hazard") {
   const RoverModel model;
@@ -236,8 +285,10 @@ TEST_CASE("The same seed and commands give the same run bit for bit") {
 
 TEST_CASE("A physics blow-up stops the run with a reason") {
   RoverModel model;
-  // valid values, but c·dt/m ≫ 2 at 240 Hz: the explicit spring-damper force diverges
-  model.suspension.damping_nspm = 9e5;
+  // valid values, but c·dt/m ≫ 2 at 240 Hz (a 1 kg rover on 1e6 N·s/m dampers): the explicit
+  // spring-damper force diverges within a few steps of touching the ground
+  model.chassis.mass_kg = 1.0;
+  model.suspension.damping_nspm = 1e6;
   model.suspension.max_force_n = 1e7;
   const TerrainModel t = PlaneTerrain(12, 12);
   RoverSim sim(t, model, Params(), {6.0, 6.0, 0.0});
