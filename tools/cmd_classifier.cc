@@ -2,10 +2,14 @@
 // labelled by the oracle, and its evaluation on held-out scenes and the Table I presets.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
@@ -17,6 +21,7 @@
 #include "perception/image/image_classifier.h"
 #include "perception/image/image_features.h"
 #include "perception/oracle_classifier.h"
+#include "perception/vlm/sha256.h"
 #include "sim/render/camera.h"
 #include "sim/rover_model.h"
 #include "sim/terrain/terrain_generator.h"
@@ -24,6 +29,7 @@
 #include "tools/classifier_setup.h"
 #include "tools/cli.h"
 #include "tools/commands.h"
+#include "tools/image_io.h"
 #include "tools/scene_loader.h"
 
 namespace rover::tools {
@@ -34,23 +40,30 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 constexpr const char* kUsage =
-    "usage: rover classifier train [--spec FILE] [--out DIR]\n"
-    "       rover classifier eval [--spec FILE] [--model DIR] [--no-presets] --out DIR\n\n"
+    "usage: rover classifier train [--spec FILE] [--out DIR] [--cache DIR]\n"
+    "       rover classifier eval [--spec FILE] [--model DIR] [--no-presets] [--cache DIR] --out "
+    "DIR\n\n"
     "train: generates scenes from the spec's per-class parameter ranges (seeds disjoint from the\n"
     "  presets), renders the navigation camera at several poses in each, labels every image with\n"
     "  the oracle (class raster, rock cover and slope over the camera's footprint), extracts the\n"
     "  image features and trains the forests; writes the model directory (default\n"
-    "  assets/models/<spec name>).\n"
+    "  assets/models/<spec name>). Every validation_every-th training scene is first held out:\n"
+    "  the forests fitted on the others are scored on it (model selection), then the model is\n"
+    "  refitted on all training scenes.\n"
     "eval: the same on held-out scenes (the spec's eval_seed) and on the twelve Table I presets\n"
     "  (five survey poses each): confusion matrices, accuracy, mean absolute score error;\n"
-    "  writes eval.json, confusion.csv, samples.csv and report.md.\n\n"
+    "  accuracy per scene group; writes eval.json, confusion.csv, samples.csv and report.md.\n\n"
     "options:\n"
     "  --spec FILE    training spec (default assets/classifier/default.json)\n"
-    "  --model DIR    model to evaluate (default assets/models/rtrees-v1)\n"
+    "  --model DIR    model to evaluate (default assets/models/rtrees-v2)\n"
     "  --no-presets   eval: skip the Table I presets\n"
-    "  --out DIR      output directory (replaced atomically)\n\n"
+    "  --out DIR      output directory (replaced atomically)\n"
+    "  --validate-only  train: stop after the validation score (model selection), write nothing\n"
+    "  --cache DIR    keep the rendered, labelled images of each generated scene here and reuse\n"
+    "                 them (keyed by the scene, poses, camera and oracle; delete it when the\n"
+    "                 renderer changes)\n\n"
     "examples:\n"
-    "  rover classifier train --out assets/models/rtrees-v1\n"
+    "  rover classifier train --out assets/models/rtrees-v2\n"
     "  rover classifier eval --out results/classifier-eval\n";
 
 using Range = std::array<double, 2>;
@@ -66,6 +79,7 @@ struct GroupSpec {
   Range base_frequency_per_m{1.0 / 35.0, 1.0 / 35.0};
   Range height_variation_m{0.2, 0.2};
   Range rock_coverage{0.0, 0.0};
+  Range rock_max_diameter_m{2.0, 2.0};  ///< largest rock footprint (the flat presets use 0.35 m)
   Range crater_count{0, 0};
   Range pit_count{0, 0};
   Range crack_count{0, 0};
@@ -81,6 +95,7 @@ struct GroupSpec {
     a->Visit("base_frequency_per_m", &base_frequency_per_m);
     a->Visit("height_variation_m", &height_variation_m);
     a->Visit("rock_coverage", &rock_coverage);
+    a->Visit("rock_max_diameter_m", &rock_max_diameter_m);
     a->Visit("crater_count", &crater_count);
     a->Visit("pit_count", &pit_count);
     a->Visit("crack_count", &crack_count);
@@ -94,10 +109,12 @@ struct GroupSpec {
                                    {"base_frequency_per_m", &base_frequency_per_m},
                                    {"height_variation_m", &height_variation_m},
                                    {"rock_coverage", &rock_coverage},
+                                   {"rock_max_diameter_m", &rock_max_diameter_m},
                                    {"crater_count", &crater_count},
                                    {"pit_count", &pit_count},
                                    {"crack_count", &crack_count}})
       nav::CheckThat((*r)[0] <= (*r)[1], field, "range [lo, hi] needs lo <= hi");
+    nav::CheckRange("rock_max_diameter_m", rock_max_diameter_m[0], 0.2, 10.0);
   }
 };
 
@@ -110,7 +127,10 @@ struct TrainingSpec {
   int poses_per_scene{8};
   double scene_size_m{60.0};
   double resolution_m{0.1};
-  double pose_margin_m{10.0};  ///< poses at least this far from the scene border
+  double pose_margin_m{10.0};    ///< poses at least this far from the scene border
+  double pitch_jitter_deg{0.0};  ///< camera pitch drawn uniformly in ±this about the mount's
+  double height_jitter_m{0.0};   ///< camera height drawn uniformly in ±this about the mount's
+  int validation_every{5};       ///< training scenes k with k % this == this − 1 validate; 0 none
   std::vector<GroupSpec> groups;
   perception::ImageTrainParams forest;
   perception::OracleParams oracle;
@@ -126,6 +146,9 @@ struct TrainingSpec {
     a->Visit("scene_size_m", &scene_size_m);
     a->Visit("resolution_m", &resolution_m);
     a->Visit("pose_margin_m", &pose_margin_m);
+    a->Visit("pitch_jitter_deg", &pitch_jitter_deg);
+    a->Visit("height_jitter_m", &height_jitter_m);
+    a->Visit("validation_every", &validation_every);
     a->Visit("groups", &groups);
     a->Visit("forest", &forest);
     a->Visit("oracle", &oracle);
@@ -139,6 +162,11 @@ struct TrainingSpec {
     nav::CheckRange("scene_size_m", scene_size_m, 20.0, 1000.0);
     nav::CheckRange("resolution_m", resolution_m, 0.02, 1.0);
     nav::CheckRange("pose_margin_m", pose_margin_m, 0.0, 0.45 * scene_size_m);
+    nav::CheckRange("pitch_jitter_deg", pitch_jitter_deg, 0.0, 20.0);
+    nav::CheckRange("height_jitter_m", height_jitter_m, 0.0, 1.0);
+    nav::CheckThat(
+        validation_every == 0 || (validation_every >= 2 && validation_every <= train_scenes),
+        "validation_every", "must be 0 (no validation) or in [2, train_scenes]");
     nav::CheckThat(!groups.empty(), "groups", "needs at least one group");
     nav::CheckThat(train_seed + train_scenes <= eval_seed || eval_seed + eval_scenes <= train_seed,
                    "eval_seed", "training and evaluation seeds overlap");
@@ -168,6 +196,7 @@ sim::SceneSpec SceneOf(const TrainingSpec& spec, const GroupSpec& g, std::uint64
   s.terrain.base_frequency_per_m = Draw(g.base_frequency_per_m, rng);
   s.terrain.height_variation_m = Draw(g.height_variation_m, rng);
   s.rocks.coverage = Draw(g.rock_coverage, rng);
+  s.rocks.max_diameter_m = Draw(g.rock_max_diameter_m, rng);
   s.craters.count = static_cast<int>(std::lround(Draw(g.crater_count, rng)));
   s.hazards.pit_count = static_cast<int>(std::lround(Draw(g.pit_count, rng)));
   s.hazards.crack_count = static_cast<int>(std::lround(Draw(g.crack_count, rng)));
@@ -194,65 +223,187 @@ const GroupSpec& GroupOf(const TrainingSpec& spec, int k) {
 struct LabelledImage {
   std::string scene;
   std::string group;
+  int scene_index{0};  ///< k of the generated scene (−1 for a preset)
   double x{0}, y{0}, yaw{0};
   perception::ImageSample sample;
-  perception::OracleClassification oracle;
 };
 
-// renders `poses` of one terrain, labels them by the oracle
-std::vector<LabelledImage> RenderAndLabel(const sim::TerrainModel& terrain,
-                                          const std::vector<sim::Pose2Spec>& poses,
-                                          const std::string& group,
-                                          const perception::OracleParams& oracle_params) {
-  const sim::RoverModel model;
+/// A survey pose with the camera's deviation from its mount.
+struct ViewPose {
+  sim::Pose2Spec pose;
+  double pitch_offset_deg{0.0};
+  double height_offset_m{0.0};
+};
+
+// the rendered image and oracle label of one view, as kept in the image cache
+struct RenderedView {
+  ViewPose view;
+  Image8 image;
+  int label{0};
+  double rock_complexity{0}, slope_complexity{0};
+};
+
+std::string ReadTextFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot be read");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// renders `views` of one terrain, labels them by the oracle (views with no ground are dropped)
+std::vector<RenderedView> RenderViews(const sim::TerrainModel& terrain,
+                                      const std::vector<ViewPose>& views,
+                                      const perception::OracleParams& oracle_params) {
+  const sim::RoverModel nominal;
   const nav::GridMap truth = OracleGrid(terrain);
   auto renderer = sim::MakeRenderer(terrain);
-  std::vector<LabelledImage> out;
-  for (const auto& p : poses) {
-    const NavCamera cam = NavCameraAt(terrain, model, p.x_m, p.y_m, p.yaw_rad);
-    LabelledImage li;
-    li.scene = terrain.spec.name;
-    li.group = group;
-    li.x = p.x_m, li.y = p.y_m, li.yaw = p.yaw_rad;
-    li.oracle = perception::ClassifyOracle(truth, cam.view, oracle_params);
-    if (!perception::Ok(li.oracle.result)) continue;
-    const auto& a = std::get<perception::TerrainAssessment>(li.oracle.result);
+  std::vector<RenderedView> out;
+  for (const auto& v : views) {
+    // the mast camera moved by the view's jitter
+    sim::RoverModel model = nominal;
+    model.camera.mount.pitch_down_deg += v.pitch_offset_deg;
+    model.camera.mount.p_R_m.z() += v.height_offset_m;
+    const NavCamera cam = NavCameraAt(terrain, model, v.pose.x_m, v.pose.y_m, v.pose.yaw_rad);
+    const auto oracle = perception::ClassifyOracle(truth, cam.view, oracle_params);
+    if (!perception::Ok(oracle.result)) continue;
+    const auto& a = std::get<perception::TerrainAssessment>(oracle.result);
     const sim::CameraImage image = renderer->Render(cam.X_WC, cam.spec);
-    li.sample.features = perception::ExtractImageFeatures(ToRgbImage(image));
-    li.sample.label = static_cast<int>(a.terrain);
-    li.sample.rock_complexity = static_cast<float>(a.rock_complexity);
-    li.sample.slope_complexity = static_cast<float>(a.slope_complexity);
+    RenderedView r;
+    r.view = v;
+    r.image = Image8{image.width, image.height, 3, image.rgb};
+    r.label = static_cast<int>(a.terrain);
+    r.rock_complexity = a.rock_complexity;
+    r.slope_complexity = a.slope_complexity;
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+// the cache key of a scene's views: everything the images and labels depend on
+std::string CacheKey(const sim::SceneSpec& scene, const std::vector<ViewPose>& views,
+                     const perception::OracleParams& oracle) {
+  json j;
+  j["scene"] = nav::io::ToJson(scene);
+  j["oracle"] = nav::io::ToJson(oracle);
+  j["camera"] = nav::io::ToJson(sim::RoverModel{}.camera);
+  for (const auto& v : views)
+    j["views"].push_back(
+        {v.pose.x_m, v.pose.y_m, v.pose.yaw_rad, v.pitch_offset_deg, v.height_offset_m});
+  perception::Sha256 h;
+  h.Update(j.dump());
+  return h.FinishHex().substr(0, 24);
+}
+
+// the views of one scene: from the cache directory when it holds them, else rendered (and
+// stored there when a cache is given)
+std::vector<RenderedView> ViewsOf(const sim::SceneSpec& scene, const std::vector<ViewPose>& views,
+                                  const perception::OracleParams& oracle,
+                                  const std::function<sim::TerrainModel()>& make_terrain,
+                                  const std::string& cache_dir) {
+  fs::path dir;
+  if (!cache_dir.empty()) {
+    dir = fs::path(cache_dir) / (scene.name + "-" + CacheKey(scene, views, oracle));
+    if (fs::exists(dir / "labels.json")) {
+      const json labels = json::parse(ReadTextFile((dir / "labels.json").string()));
+      std::vector<RenderedView> out;
+      for (const auto& l : labels) {
+        RenderedView r;
+        r.view.pose = {l["x_m"].get<double>(), l["y_m"].get<double>(), l["yaw_rad"].get<double>()};
+        r.view.pitch_offset_deg = l["pitch_offset_deg"].get<double>();
+        r.view.height_offset_m = l["height_offset_m"].get<double>();
+        r.label = l["label"].get<int>();
+        r.rock_complexity = l["rock_complexity"].get<double>();
+        r.slope_complexity = l["slope_complexity"].get<double>();
+        r.image = ReadImage((dir / l["image"].get<std::string>()).string());
+        out.push_back(std::move(r));
+      }
+      return out;
+    }
+  }
+  const sim::TerrainModel terrain = make_terrain();
+  std::vector<RenderedView> out = RenderViews(terrain, views, oracle);
+  if (!cache_dir.empty()) {
+    StagedDirectory staged(dir);
+    json labels = json::array();
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      const std::string name = "view-" + std::to_string(i) + ".png";
+      WriteImage((staged.path() / name).string(), out[i].image);
+      const auto& r = out[i];
+      labels.push_back({{"image", name},
+                        {"x_m", r.view.pose.x_m},
+                        {"y_m", r.view.pose.y_m},
+                        {"yaw_rad", r.view.pose.yaw_rad},
+                        {"pitch_offset_deg", r.view.pitch_offset_deg},
+                        {"height_offset_m", r.view.height_offset_m},
+                        {"label", r.label},
+                        {"rock_complexity", r.rock_complexity},
+                        {"slope_complexity", r.slope_complexity}});
+    }
+    WriteFileAtomic((staged.path() / "labels.json").string(), labels.dump(1) + "\n");
+    staged.Commit();
+  }
+  return out;
+}
+
+std::vector<LabelledImage> Labelled(const std::vector<RenderedView>& views,
+                                    const std::string& scene, const std::string& group,
+                                    int scene_index) {
+  std::vector<LabelledImage> out;
+  for (const auto& r : views) {
+    LabelledImage li;
+    li.scene = scene;
+    li.group = group;
+    li.scene_index = scene_index;
+    li.x = r.view.pose.x_m, li.y = r.view.pose.y_m, li.yaw = r.view.pose.yaw_rad;
+    perception::RgbImage rgb;
+    rgb.width = r.image.width;
+    rgb.height = r.image.height;
+    rgb.data = r.image.data;
+    li.sample.features = perception::ExtractImageFeatures(rgb);
+    li.sample.label = r.label;
+    li.sample.rock_complexity = static_cast<float>(r.rock_complexity);
+    li.sample.slope_complexity = static_cast<float>(r.slope_complexity);
     out.push_back(std::move(li));
   }
   return out;
 }
 
-std::vector<sim::Pose2Spec> RandomPoses(const TrainingSpec& spec, std::uint64_t seed) {
+// random poses of a generated scene, with the camera jitter
+std::vector<ViewPose> RandomPoses(const TrainingSpec& spec, std::uint64_t seed) {
   std::mt19937_64 rng(seed * 104729 + 3);
   std::uniform_real_distribution<double> u(spec.pose_margin_m,
                                            spec.scene_size_m - spec.pose_margin_m);
   std::uniform_real_distribution<double> turn(-1.0, 1.0);
-  std::vector<sim::Pose2Spec> poses;
+  std::vector<ViewPose> poses;
   for (int i = 0; i < spec.poses_per_scene; ++i) {
     const double x = u(rng), y = u(rng);
     // look roughly toward the scene centre so the view stays on generated ground
     const double to_centre = std::atan2(0.5 * spec.scene_size_m - y, 0.5 * spec.scene_size_m - x);
-    poses.push_back({x, y, to_centre + 1.2 * turn(rng)});
+    ViewPose v;
+    v.pose = {x, y, to_centre + 1.2 * turn(rng)};
+    // drawn after the pose, so a spec without jitter keeps the poses of one with it
+    const double jp = turn(rng), jh = turn(rng);
+    v.pitch_offset_deg = spec.pitch_jitter_deg * jp;
+    v.height_offset_m = spec.height_jitter_m * jh;
+    poses.push_back(v);
   }
   return poses;
 }
 
 std::vector<LabelledImage> GeneratedSet(const TrainingSpec& spec, std::uint64_t seed0, int scenes,
-                                        const char* what) {
+                                        const char* what, const std::string& cache_dir) {
   std::vector<LabelledImage> all;
   const bool tty = ::isatty(STDOUT_FILENO);
   const auto t0 = std::chrono::steady_clock::now();
   for (int k = 0; k < scenes; ++k) {
     const GroupSpec& g = GroupOf(spec, k);
     const std::uint64_t seed = seed0 + static_cast<std::uint64_t>(k);
-    const sim::TerrainModel terrain = sim::GenerateTerrain(SceneOf(spec, g, seed));
-    auto images = RenderAndLabel(terrain, RandomPoses(spec, seed), g.name, spec.oracle);
-    for (auto& i : images) all.push_back(std::move(i));
+    const sim::SceneSpec scene = SceneOf(spec, g, seed);
+    const auto views = ViewsOf(
+        scene, RandomPoses(spec, seed), spec.oracle, [&] { return sim::GenerateTerrain(scene); },
+        cache_dir);
+    for (auto& i : Labelled(views, scene.name, g.name, k)) all.push_back(std::move(i));
     if (tty) {
       const double el =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -277,11 +428,15 @@ json Evaluate(const perception::ImageClassifier& model, const std::vector<Labell
   int confusion[3][3] = {{0}};
   double rock_err = 0, slope_err = 0;
   int right = 0;
+  std::map<std::string, std::pair<int, int>> per_group;  // right, total
   for (const auto& li : set) {
     const auto a = model.ClassifyFeatures(li.sample.features);
     const int p = static_cast<int>(a.terrain);
     ++confusion[li.sample.label][p];
     right += p == li.sample.label;
+    per_group[li.group].first += p == li.sample.label;
+    ++per_group[li.group].second;
+    if (samples_csv == nullptr) continue;
     rock_err += std::abs(a.rock_complexity - li.sample.rock_complexity);
     slope_err += std::abs(a.slope_complexity - li.sample.slope_complexity);
     char row[320];
@@ -305,7 +460,23 @@ json Evaluate(const perception::ImageClassifier& model, const std::vector<Labell
     j["accuracy_per_class"][nav::ToString(static_cast<nav::TerrainClass>(c))] =
         row > 0 ? static_cast<double>(confusion[c][c]) / row : 0.0;
   }
+  for (const auto& [g, rt] : per_group)
+    j["accuracy_per_group"][g] = {{"right", rt.first},
+                                  {"images", rt.second},
+                                  {"accuracy", static_cast<double>(rt.first) / rt.second}};
   return j;
+}
+
+std::string GroupMarkdown(const json& e) {
+  std::ostringstream os;
+  os << "| group | images | accuracy |\n|---|---|---|\n";
+  for (const auto& [g, v] : e["accuracy_per_group"].items()) {
+    char line[160];
+    std::snprintf(line, sizeof(line), "| %s | %d | %.1f %% |\n", g.c_str(), v["images"].get<int>(),
+                  100.0 * v["accuracy"].get<double>());
+    os << line;
+  }
+  return os.str();
 }
 
 std::string ConfusionMarkdown(const json& e) {
@@ -325,23 +496,55 @@ int Train(const ParsedArgs& a) {
   const std::string out = a.GetOr("--out", (AssetsDir() / "models" / spec.name).string());
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<LabelledImage> set =
-      GeneratedSet(spec, spec.train_seed, spec.train_scenes, "train");
+      GeneratedSet(spec, spec.train_seed, spec.train_scenes, "train", a.GetOr("--cache", ""));
   const double render_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::vector<perception::ImageSample> samples;
+  std::vector<perception::ImageSample> samples, fit_part;
+  std::vector<LabelledImage> validation;
   int per_class[3] = {0, 0, 0};
   for (const auto& li : set) {
     samples.push_back(li.sample);
     ++per_class[li.sample.label];
+    const bool validates = spec.validation_every > 0 &&
+                           li.scene_index % spec.validation_every == spec.validation_every - 1;
+    if (validates) {
+      validation.push_back(li);
+    } else {
+      fit_part.push_back(li.sample);
+    }
   }
+  json meta;
+  // model selection: the forests fitted without the validation scenes, scored on them
   const auto t1 = std::chrono::steady_clock::now();
+  if (!validation.empty()) {
+    perception::ImageTrainParams params = spec.forest;
+    if (a.Has("--validate-only")) params.regression_trees = 1;  // only the class is scored
+    const perception::ImageClassifier held =
+        perception::ImageClassifier::Train(fit_part, params, spec.name);
+    meta["validation"] = Evaluate(held, validation, nullptr, "validation");
+    std::printf("validation (%zu images of %d scenes, fitted on %zu): accuracy %.3f\n%s%s",
+                validation.size(), spec.train_scenes / spec.validation_every, fit_part.size(),
+                meta["validation"]["accuracy"].get<double>(),
+                ConfusionMarkdown(meta["validation"]).c_str(),
+                GroupMarkdown(meta["validation"]).c_str());
+    if (a.Has("--validate-only")) {
+      // the features the class forest leaned on most (feature engineering)
+      const std::vector<float> imp = held.ClassVariableImportance();
+      std::vector<int> order(imp.size());
+      for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+      std::sort(order.begin(), order.end(), [&](int x, int y) { return imp[x] > imp[y]; });
+      std::printf("most important features:");
+      for (std::size_t i = 0; i < std::min<std::size_t>(25, order.size()); ++i)
+        std::printf(" %d (%.4f)", order[i], imp[order[i]]);
+      std::printf("\n");
+      return kExitOk;
+    }
+  }
   const perception::ImageClassifier model =
       perception::ImageClassifier::Train(samples, spec.forest, spec.name);
   const double fit_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-  std::string unused;
-  const json train_eval = Evaluate(model, set, &unused, "train");
+  const json train_eval = Evaluate(model, set, nullptr, "train");
 
-  json meta;
   meta["spec"] = nav::io::ToJson(spec);
   meta["images"] = samples.size();
   meta["images_per_class"] = {per_class[0], per_class[1], per_class[2]};
@@ -355,7 +558,7 @@ int Train(const ParsedArgs& a) {
   dir.Commit();
   std::printf(
       "trained %s on %zu images (flat %d, rocky %d, challenging %d) from %d scenes: "
-      "render+label %.0f s, fit %.1f s, training-set accuracy %.3f -> %s\n",
+      "render+label+features %.0f s, fit %.1f s, training-set accuracy %.3f -> %s\n",
       spec.name.c_str(), samples.size(), per_class[0], per_class[1], per_class[2],
       spec.train_scenes, render_s, fit_s, train_eval["accuracy"].get<double>(), out.c_str());
   return kExitOk;
@@ -376,14 +579,19 @@ int Eval(const ParsedArgs& a) {
   json report;
   report["model"] = model_dir;
   report["spec"] = nav::io::ToJson(spec);
-  const auto held_out = GeneratedSet(spec, spec.eval_seed, spec.eval_scenes, "eval");
+  const std::string cache = a.GetOr("--cache", "");
+  const auto held_out = GeneratedSet(spec, spec.eval_seed, spec.eval_scenes, "eval", cache);
   report["held_out"] = Evaluate(model, held_out, &csv, "held_out");
   if (!a.Has("--no-presets")) {
     std::vector<LabelledImage> presets;
     for (const char* name : kTableIPresets) {
+      // the presets' survey poses with the nominal camera (scored here, never trained on)
       const sim::TerrainModel terrain = LoadTerrain(name);
-      auto images = RenderAndLabel(terrain, terrain.spec.survey_poses, name, spec.oracle);
-      for (auto& i : images) presets.push_back(std::move(i));
+      std::vector<ViewPose> views;
+      for (const auto& p : terrain.spec.survey_poses) views.push_back(ViewPose{p, 0.0, 0.0});
+      const auto rendered = ViewsOf(
+          terrain.spec, views, spec.oracle, [&] { return terrain; }, cache);
+      for (auto& i : Labelled(rendered, name, name, -1)) presets.push_back(std::move(i));
     }
     report["table1_presets"] = Evaluate(model, presets, &csv, "table1_presets");
   }
@@ -398,7 +606,7 @@ int Eval(const ParsedArgs& a) {
                   "complexity MAE %.3f\n\n",
                   set, e["images"].get<int>(), 100.0 * e["accuracy"].get<double>(),
                   e["rock_complexity_mae"].get<double>(), e["slope_complexity_mae"].get<double>());
-    md << line << ConfusionMarkdown(e) << "\n";
+    md << line << ConfusionMarkdown(e) << "\n" << GroupMarkdown(e) << "\n";
   }
   StagedDirectory dir(out);
   WriteFileAtomic((dir.path() / "eval.json").string(), report.dump(2) + "\n");
@@ -429,8 +637,12 @@ int RunClassifier(const std::vector<std::string>& args) {
   }
   const std::string verb = args[0];
   const std::vector<std::string> rest(args.begin() + 1, args.end());
-  const ParsedArgs a =
-      ParseArgs(rest, {{"--spec"}, {"--out"}, {"--model"}, {"--no-presets", false}});
+  const ParsedArgs a = ParseArgs(rest, {{"--spec"},
+                                        {"--out"},
+                                        {"--model"},
+                                        {"--cache"},
+                                        {"--no-presets", false},
+                                        {"--validate-only", false}});
   if (a.help()) {
     std::printf("%s", kUsage);
     return kExitOk;

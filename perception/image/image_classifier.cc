@@ -28,12 +28,13 @@ struct ImageClassifier::Forests {
 
 namespace {
 
-cv::Ptr<cv::ml::RTrees> MakeForest(int trees, int max_depth, int min_samples, int active_vars) {
+cv::Ptr<cv::ml::RTrees> MakeForest(int trees, int max_depth, int min_samples, int active_vars,
+                                   bool importance = false) {
   auto f = cv::ml::RTrees::create();
   f->setMaxDepth(max_depth);
   f->setMinSampleCount(min_samples);
   f->setActiveVarCount(active_vars);
-  f->setCalculateVarImportance(false);
+  f->setCalculateVarImportance(importance);
   f->setTermCriteria(cv::TermCriteria(cv::TermCriteria::MAX_ITER, trees, 0.0));
   return f;
 }
@@ -88,6 +89,8 @@ void ImageTrainParams::Validate() const {
   nav::CheckRange("min_sample_count", min_sample_count, 1, 1000);
   nav::CheckRange("active_var_count", active_var_count, 0, 100000);
   nav::CheckRange("regression_trees", regression_trees, 1, 2000);
+  nav::CheckRange("regression_max_depth", regression_max_depth, 1, 64);
+  nav::CheckRange("regression_min_sample_count", regression_min_sample_count, 1, 1000);
 }
 
 ImageClassifier::ImageClassifier() = default;
@@ -129,15 +132,25 @@ ImageClassifier ImageClassifier::Train(const std::vector<ImageSample>& samples,
   const int active = params.active_var_count > 0
                          ? params.active_var_count
                          : std::max(1, static_cast<int>(std::lround(std::sqrt(d))));
-  out.forests_->cls = MakeForest(params.trees, params.max_depth, params.min_sample_count, active);
+  out.forests_->cls =
+      MakeForest(params.trees, params.max_depth, params.min_sample_count, active, true);
   out.forests_->cls->train(cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, label));
-  out.forests_->rock = MakeForest(params.regression_trees, params.max_depth,
-                                  params.min_sample_count, std::max(1, d / 3));
+  out.forests_->rock = MakeForest(params.regression_trees, params.regression_max_depth,
+                                  params.regression_min_sample_count, std::max(1, d / 3));
   out.forests_->rock->train(cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, rock));
-  out.forests_->slope = MakeForest(params.regression_trees, params.max_depth,
-                                   params.min_sample_count, std::max(1, d / 3));
+  out.forests_->slope = MakeForest(params.regression_trees, params.regression_max_depth,
+                                   params.regression_min_sample_count, std::max(1, d / 3));
   out.forests_->slope->train(cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, slope));
   return out;
+}
+
+std::vector<float> ImageClassifier::ClassVariableImportance() const {
+  if (!forests_) return {};
+  const cv::Mat m = forests_->cls->getVarImportance();
+  if (m.empty()) return {};
+  cv::Mat f;
+  m.convertTo(f, CV_32F);
+  return std::vector<float>(f.begin<float>(), f.end<float>());
 }
 
 ImageClassifier ImageClassifier::Load(const std::string& dir) {

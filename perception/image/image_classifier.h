@@ -26,11 +26,13 @@ struct ImageSample {
 };
 
 struct ImageTrainParams {
-  int trees{150};            ///< forest size, 1..2000
-  int max_depth{18};         ///< 1..64
-  int min_sample_count{2};   ///< smallest node split, 1..1000
-  int active_var_count{0};   ///< features tried per split; 0 = √(feature count)
-  int regression_trees{80};  ///< size of each regression forest, 1..2000
+  int trees{150};                      ///< forest size, 1..2000
+  int max_depth{18};                   ///< 1..64
+  int min_sample_count{2};             ///< smallest node split, 1..1000
+  int active_var_count{0};             ///< features tried per split; 0 = √(feature count)
+  int regression_trees{80};            ///< size of each regression forest, 1..2000
+  int regression_max_depth{12};        ///< 1..64 (shallower than the class forest: smaller files)
+  int regression_min_sample_count{5};  ///< 1..1000
 
   template <class A>
   void Serialize(A* a) {
@@ -39,6 +41,8 @@ struct ImageTrainParams {
     a->Visit("min_sample_count", &min_sample_count);
     a->Visit("active_var_count", &active_var_count);
     a->Visit("regression_trees", &regression_trees);
+    a->Visit("regression_max_depth", &regression_max_depth);
+    a->Visit("regression_min_sample_count", &regression_min_sample_count);
   }
   void Validate() const;  ///< throws std::invalid_argument naming the field
 };
@@ -66,6 +70,9 @@ class ImageClassifier {
   ClassifierResult Classify(const RgbImage& image) const;
   /// The same on precomputed features. @pre features.size() == ImageFeatureCount().
   TerrainAssessment ClassifyFeatures(const std::vector<float>& features) const;
+
+  /// The class forest's permutation importance of each feature (empty for a loaded model).
+  std::vector<float> ClassVariableImportance() const;
 
   const std::string& name() const { return name_; }
   std::string source() const { return "image:" + name_; }

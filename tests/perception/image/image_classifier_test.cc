@@ -195,11 +195,8 @@ TEST_CASE("Training rejects an empty set, one class only and ragged features") {
 }
 
 TEST_CASE("The shipped model classifies a 640x480 image in at most 20 ms of CPU time") {
-  const std::string dir = std::string(ROVER_SOURCE_DIR) + "/assets/models/rtrees-v1";
-  if (!fs::exists(fs::path(dir) / "model.json")) {
-    MESSAGE("no shipped model at " << dir << " yet");
-    return;
-  }
+  const std::string dir = std::string(ROVER_SOURCE_DIR) + "/assets/models/rtrees-v2";
+  REQUIRE_MESSAGE(fs::exists(fs::path(dir) / "model.json"), "no shipped model at " << dir);
   const ImageClassifier model = ImageClassifier::Load(dir);
   const RgbImage img = Synthetic(1, 42);
   // process CPU time (all threads), so that other work on the machine does not count
