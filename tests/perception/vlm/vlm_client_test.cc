@@ -275,6 +275,25 @@ TEST_CASE(
   }
 }
 
+TEST_CASE("A Retry-After longer than max_retry_after_s waits the cap, not the server's time") {
+  LoopbackServer server([](int i, const json&, httplib::Response& res) {
+    if (i == 0) {
+      res.status = 429;
+      res.set_header("Retry-After", "3600");
+      res.set_content("slow down", "text/plain");
+    } else {
+      AnswerGood(res);
+    }
+  });
+  VlmConfig c = FastConfig(server.base_url());
+  c.max_retry_after_s = 0.25;
+  SleepLog log;
+  auto vlm = MakeClassifier(c, &log);
+  CHECK(Ok(vlm.Classify(TestImage())));
+  REQUIRE(log.delays.size() == 1);
+  CHECK(log.delays[0] == doctest::Approx(0.25).epsilon(1e-9));
+}
+
 TEST_CASE("A 500 followed by a good answer succeeds on the retry") {
   LoopbackServer server([](int i, const json&, httplib::Response& res) {
     if (i == 0) {
@@ -307,6 +326,26 @@ TEST_CASE("A stalled server ends in a timeout within the configured time") {
   CHECK(vlm.last_call().attempts == 2);
   CHECK(elapsed >= 0.55);
   CHECK(elapsed < 1.5);
+  server.Release();
+}
+
+TEST_CASE("A stalled first attempt times out and the retry's answer is used") {
+  LoopbackServer* self = nullptr;
+  LoopbackServer server([&self](int i, const json&, httplib::Response& res) {
+    if (i == 0) self->Stall(std::chrono::milliseconds(2000));
+    AnswerGood(res);
+  });
+  self = &server;
+  VlmConfig c = FastConfig(server.base_url());
+  c.total_timeout_s = 0.3;
+  c.max_retries = 1;
+  SleepLog log;
+  auto vlm = MakeClassifier(c, &log);
+  const auto r = vlm.Classify(TestImage());
+  REQUIRE(Ok(r));
+  CHECK(std::get<TerrainAssessment>(r).terrain == nav::TerrainClass::kRocky);
+  CHECK(vlm.last_call().attempts == 2);
+  CHECK(log.delays.size() == 1);
   server.Release();
 }
 
