@@ -9,11 +9,21 @@
 #include "tools/scene_loader.h"
 
 namespace rover::tools {
+namespace {
+
+/// Perception flags steps from this fraction of the climbable step up: a rock 1 cm above the
+/// limit is as dangerous as a taller one, but 0.1 m voxels, range noise and the local ground
+/// fit cannot tell it from one 1 cm below (seen: 0.334 and 0.337 m rocks unmarked under a
+/// 0.33 m limit struck the wheels). The straddle level (body clearance) keeps no margin: the
+/// belly's clearance is not a knife edge the wheels meet first.
+constexpr double kStepDetectionFraction = 0.85;
+
+}  // namespace
 
 perception::RoverLimits RoverLimitsFromModel(const sim::RoverModel& model) {
   perception::RoverLimits limits;
   limits.max_slope_deg = std::min(model.safety.max_roll_deg, model.safety.max_pitch_deg);
-  limits.max_step_m = model.suspension.max_step_m;
+  limits.max_step_m = kStepDetectionFraction * model.suspension.max_step_m;
   limits.max_depth_m = model.wheels.radius_m;
   limits.footprint_length_m = model.chassis.overall_length_m;
   limits.footprint_width_m = model.chassis.overall_width_m;
@@ -24,7 +34,7 @@ perception::RoverLimits RoverLimitsFromModel(const sim::RoverModel& model) {
 perception::ObstacleMapParams ObstacleMapParamsFromModel(
     const sim::RoverModel& model, const perception::ObstacleMapParams& base) {
   perception::ObstacleMapParams params = base;
-  params.hazard_height_m = model.suspension.max_step_m;
+  params.hazard_height_m = kStepDetectionFraction * model.suspension.max_step_m;
   params.hazard_depth_m = model.wheels.radius_m;
   params.body_clearance_m = model.chassis.ground_clearance_m;
   params.Validate();
