@@ -2,6 +2,7 @@
 // on), with context creation, scene upload and warm-up reported apart from the frames.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <nlohmann/json.hpp>
@@ -22,7 +23,7 @@ namespace rover::tools {
 namespace {
 
 struct FrameFigures {
-  double mean_ms{0}, median_ms{0}, max_ms{0}, first_ms{0};
+  double mean_ms{0}, median_ms{0}, p95_ms{0}, max_ms{0}, first_ms{0};
   double cpu_ms{0};  // process CPU time per frame, all threads (wall ≈ cpu / cores when idle)
   double triangles{0}, shadow_triangles{0}, tiles{0}, rocks{0};
 };
@@ -50,19 +51,40 @@ FrameFigures Measure(sim::Renderer& renderer, const std::vector<Eigen::Isometry3
   f.max_ms = *std::max_element(ms.begin(), ms.end());
   std::sort(ms.begin(), ms.end());
   f.median_ms = ms[ms.size() / 2];
+  f.p95_ms = ms[std::min(ms.size() - 1, static_cast<size_t>(std::ceil(0.95 * n)) - 1)];
   return f;
 }
 
+// one profiled round: each pass finished and timed alone, fragment-shader invocations counted
+struct PassFigures {
+  const char* name;
+  double ms{0}, fragments{0};
+};
+std::vector<PassFigures> Profile(sim::Renderer& renderer,
+                                 const std::vector<Eigen::Isometry3d>& poses,
+                                 const sim::CameraSpec& camera) {
+  std::vector<PassFigures> out = {{"shadow map"}, {"terrain"}, {"rocks"}, {"sky"}, {"readback"}};
+  renderer.set_profiling(true);
+  for (const auto& X_WC : poses) {
+    renderer.Render(X_WC, camera);
+    const auto& s = renderer.last_stats();
+    const sim::RenderStats::Pass* p[] = {&s.shadow_pass, &s.terrain_pass, &s.rock_pass, &s.sky_pass,
+                                         &s.readback_pass};
+    for (size_t i = 0; i < out.size(); ++i) {
+      out[i].ms += p[i]->s * 1e3 / poses.size();
+      out[i].fragments += static_cast<double>(p[i]->fragments) / poses.size();
+    }
+  }
+  renderer.set_profiling(false);
+  return out;
+}
+
 nlohmann::json ToJson(const FrameFigures& f) {
-  return {{"mean_ms", f.mean_ms},
-          {"median_ms", f.median_ms},
-          {"max_ms", f.max_ms},
-          {"first_ms", f.first_ms},
-          {"cpu_ms", f.cpu_ms},
-          {"triangles", f.triangles},
-          {"shadow_triangles", f.shadow_triangles},
-          {"tiles", f.tiles},
-          {"rocks", f.rocks}};
+  return {{"mean_ms", f.mean_ms},     {"median_ms", f.median_ms},
+          {"p95_ms", f.p95_ms},       {"max_ms", f.max_ms},
+          {"first_ms", f.first_ms},   {"cpu_ms", f.cpu_ms},
+          {"triangles", f.triangles}, {"shadow_triangles", f.shadow_triangles},
+          {"tiles", f.tiles},         {"rocks", f.rocks}};
 }
 
 }  // namespace
@@ -74,14 +96,20 @@ int BenchRender(const std::vector<std::string>& args) {
                                         {"--width"},
                                         {"--height"},
                                         {"--settings"},
+                                        {"--profile", false},
+                                        {"--shadows-only", false},
                                         {"--json"}});
   if (a.help()) {
     std::printf(
         "usage: rover bench render [--scene SCENE] [--poses N] [--rounds R] [--width W]\n"
-        "                          [--height H] [--settings FILE] [--json FILE]\n\n"
+        "                          [--height H] [--settings FILE] [--profile] [--shadows-only]\n"
+        "                          [--json FILE]\n\n"
         "Times the OSMesa camera: context creation, scene upload and warm-up once, then R rounds\n"
         "of N frames along the scene's route (mast camera, 20° down, 70° FOV) with shadows on\n"
         "and off. Also measures Mesa's first-frame-size slowdown with the warm-up switched off.\n"
+        "--profile adds one round with every pass finished and timed alone (shadow map, terrain,\n"
+        "rocks, sky, read-back) and its fragment-shader invocations counted; --shadows-only skips\n"
+        "the shadows-off and no-warm-up renderers.\n"
         "Target: <= 50 ms per 640×480 frame with shadows on the mixed scene.\n\n"
         "example:\n  rover bench render --scene mixed --poses 20 --rounds 2\n");
     return kExitOk;
@@ -133,29 +161,44 @@ int BenchRender(const std::vector<std::string>& args) {
                   {"rocks", ss.rocks},
                   {"rock_triangles", ss.rock_triangles}};
   const FrameFigures on = Measure(*renderer, poses, camera, rounds);
-  settings.shadows = false;
-  auto no_shadow = sim::MakeRenderer(terrain, settings);
-  const FrameFigures off = Measure(*no_shadow, poses, camera, rounds);
-
-  // Mesa's first-size effect: a renderer without warm-up, the same frames
-  settings.shadows = true;
-  settings.warm_up = false;
-  auto cold = sim::MakeRenderer(terrain, settings);
-  const FrameFigures cold_figures = Measure(*cold, poses, camera, 1);
-
-  std::printf("\n  %-26s %8s %8s %8s %8s %8s %10s %10s %6s %6s\n", "frames", "mean ms", "median",
-              "max", "first", "cpu ms", "triangles", "shadow tri", "tiles", "rocks");
+  std::printf("\n  %-26s %8s %8s %8s %8s %8s %8s %10s %10s %6s %6s\n", "frames", "mean ms",
+              "median", "p95", "max", "first", "cpu ms", "triangles", "shadow tri", "tiles",
+              "rocks");
   auto row = [](const char* name, const FrameFigures& f) {
-    std::printf("  %-26s %8.1f %8.1f %8.1f %8.1f %8.1f %10.0f %10.0f %6.0f %6.0f\n", name,
-                f.mean_ms, f.median_ms, f.max_ms, f.first_ms, f.cpu_ms, f.triangles,
+    std::printf("  %-26s %8.1f %8.1f %8.1f %8.1f %8.1f %8.1f %10.0f %10.0f %6.0f %6.0f\n", name,
+                f.mean_ms, f.median_ms, f.p95_ms, f.max_ms, f.first_ms, f.cpu_ms, f.triangles,
                 f.shadow_triangles, f.tiles, f.rocks);
   };
   row("shadows on (target <= 50)", on);
-  row("shadows off", off);
-  row("shadows on, no warm-up", cold_figures);
   out["shadows_on"] = ToJson(on);
-  out["shadows_off"] = ToJson(off);
-  out["no_warmup"] = ToJson(cold_figures);
+  if (!a.Has("--shadows-only")) {
+    settings.shadows = false;
+    auto no_shadow = sim::MakeRenderer(terrain, settings);
+    const FrameFigures off = Measure(*no_shadow, poses, camera, rounds);
+    no_shadow.reset();
+    // Mesa's first-size effect: a renderer without warm-up, the same frames
+    settings.shadows = true;
+    settings.warm_up = false;
+    auto cold = sim::MakeRenderer(terrain, settings);
+    const FrameFigures cold_figures = Measure(*cold, poses, camera, 1);
+    row("shadows off", off);
+    row("shadows on, no warm-up", cold_figures);
+    out["shadows_off"] = ToJson(off);
+    out["no_warmup"] = ToJson(cold_figures);
+  }
+
+  if (a.Has("--profile")) {
+    const auto passes = Profile(*renderer, poses, camera);
+    std::printf("\n  %-26s %8s %12s %10s\n", "profiled pass (shadows on)", "ms", "fragments",
+                "per pixel");
+    nlohmann::json pj = nlohmann::json::object();
+    for (const auto& p : passes) {
+      std::printf("  %-26s %8.2f %12.0f %10.2f\n", p.name, p.ms, p.fragments,
+                  p.fragments / (camera.width_px * camera.height_px));
+      pj[p.name] = {{"ms", p.ms}, {"fragments", p.fragments}};
+    }
+    out["profile"] = pj;
+  }
   if (const auto path = a.Get("--json")) WriteFileAtomic(*path, out.dump(2) + "\n");
   return kExitOk;
 }

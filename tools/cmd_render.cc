@@ -100,6 +100,13 @@ RenderRequest ParseRequest(const ParsedArgs& a) {
   r.camera.horizontal_fov_rad = a.GetDouble("--fov", r.camera.horizontal_fov_rad / kDeg) * kDeg;
   r.camera.width_px = a.GetInt("--width", r.camera.width_px);
   r.camera.height_px = a.GetInt("--height", r.camera.height_px);
+  // the flags by name (CameraSpec::Validate below names the fields)
+  if (r.camera.width_px < 16 || r.camera.width_px > 1280)
+    throw UsageError("--width: must be in [16, 1280] pixels, got " +
+                     std::to_string(r.camera.width_px));
+  if (r.camera.height_px < 16 || r.camera.height_px > 960)
+    throw UsageError("--height: must be in [16, 960] pixels, got " +
+                     std::to_string(r.camera.height_px));
   r.camera.with_depth = !r.depth_out.empty();
   try {
     r.camera.Validate();
