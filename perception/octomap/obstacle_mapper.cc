@@ -5,7 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 #include <limits>
+#include <unordered_map>
+#include <utility>
 
 namespace rover::perception {
 namespace {
@@ -25,7 +28,32 @@ octomap::OcTreeKey Unpack(std::uint64_t p) {
 struct ObstacleMapper::Tree {
   explicit Tree(double resolution) : octree(resolution) {}
   octomap::OcTree octree;
-  std::vector<std::uint64_t> keys;  // scratch, reused across inserts
+  std::vector<std::pair<std::uint64_t, float>> keyed;  // scratch: (voxel key, point z)
+  std::vector<std::uint64_t> keys;                     // scratch: distinct voxel keys
+  // the highest and lowest point height measured in each voxel ever hit (packed key): the
+  // extraction compares true heights, not voxel centres (a 0.36 m rock is 3 or 4 voxels tall
+  // depending on where the voxel grid cuts it, against a 0.33 m limit)
+  std::unordered_map<std::uint64_t, std::pair<float, float>> z_range;
+
+  // bins points by voxel key: the distinct keys in `keys`, the heights merged into z_range
+  void Bin() {
+    std::sort(keyed.begin(), keyed.end());
+    keys.clear();
+    for (std::size_t i = 0; i < keyed.size();) {
+      const std::uint64_t key = keyed[i].first;
+      float lo = keyed[i].second, hi = lo;
+      for (; i < keyed.size() && keyed[i].first == key; ++i) {
+        lo = std::min(lo, keyed[i].second);
+        hi = std::max(hi, keyed[i].second);
+      }
+      keys.push_back(key);
+      const auto [it, fresh] = z_range.try_emplace(key, lo, hi);
+      if (!fresh) {
+        it->second.first = std::min(it->second.first, lo);
+        it->second.second = std::max(it->second.second, hi);
+      }
+    }
+  }
 };
 
 ObstacleMapper::ObstacleMapper(const ObstacleMapParams& params) : params_(params) {
@@ -37,7 +65,10 @@ ObstacleMapper::~ObstacleMapper() = default;
 
 std::size_t ObstacleMapper::num_leaves() const { return tree_->octree.getNumLeafNodes(); }
 
-void ObstacleMapper::Clear() { tree_->octree.clear(); }
+void ObstacleMapper::Clear() {
+  tree_->octree.clear();
+  tree_->z_range.clear();
+}
 
 ObstacleInsertStats ObstacleMapper::Insert(const std::vector<Eigen::Vector3f>& points_L,
                                            const Eigen::Isometry3d& X_WL) {
@@ -49,8 +80,9 @@ ObstacleInsertStats ObstacleMapper::Insert(const std::vector<Eigen::Vector3f>& p
   }
   auto& octree = tree_->octree;
   auto& keys = tree_->keys;
-  keys.clear();
-  keys.reserve(points_L.size());
+  auto& keyed = tree_->keyed;
+  keyed.clear();
+  keyed.reserve(points_L.size());
 
   // bin the valid, in-range points by voxel key
   const double min_r2 = params_.min_range_m * params_.min_range_m;
@@ -74,11 +106,10 @@ ObstacleInsertStats ObstacleMapper::Insert(const std::vector<Eigen::Vector3f>& p
       ++stats.points_out_of_range;
       continue;
     }
-    keys.push_back(Pack(key));
+    keyed.emplace_back(Pack(key), static_cast<float>(p_W.z()));
     ++stats.points_used;
   }
-  std::sort(keys.begin(), keys.end());
-  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  tree_->Bin();
 
   // one occupied update per distinct voxel; clear the band above each column's top hit
   const int band =
@@ -112,6 +143,7 @@ ObstacleInsertStats ObstacleMapper::InsertWithRayCasting(
   }
   octomap::Pointcloud cloud;
   cloud.reserve(points_L.size());
+  tree_->keyed.clear();
   const double min_r2 = params_.min_range_m * params_.min_range_m;
   const double max_r2 = params_.max_range_m * params_.max_range_m;
   for (const auto& p_L : points_L) {
@@ -128,7 +160,11 @@ ObstacleInsertStats ObstacleMapper::InsertWithRayCasting(
     cloud.push_back(static_cast<float>(p_W.x()), static_cast<float>(p_W.y()),
                     static_cast<float>(p_W.z()));
     ++stats.points_used;
+    octomap::OcTreeKey key;
+    if (tree_->octree.coordToKeyChecked(p_W.x(), p_W.y(), p_W.z(), key))
+      tree_->keyed.emplace_back(Pack(key), static_cast<float>(p_W.z()));
   }
+  tree_->Bin();
   const Eigen::Vector3d o = X_WL.translation();
   tree_->octree.insertPointCloud(cloud, octomap::point3d(o.x(), o.y(), o.z()), params_.max_range_m);
   return stats;
@@ -163,6 +199,12 @@ nav::GridMap ObstacleMapper::Extract(const Eigen::Vector3d& p_WR) {
     } else {
       for (const auto& key : far) octree.deleteNode(key);
     }
+    for (auto it = tree_->z_range.begin(); it != tree_->z_range.end();) {
+      const octomap::point3d c = octree.keyToCoord(Unpack(it->first));
+      const bool gone =
+          Eigen::Vector2d(c.x() - p_WR.x(), c.y() - p_WR.y()).norm() > params_.keep_radius_m;
+      it = gone ? tree_->z_range.erase(it) : std::next(it);
+    }
     last_prune_W_ = p_WR.head<2>();
   }
 
@@ -179,8 +221,17 @@ nav::GridMap ObstacleMapper::Extract(const Eigen::Vector3d& p_WR) {
     // a leaf may be a merged block of voxels: spread it over the columns it covers (voxel
     // edges lie on multiples of res, so rounding finds them exactly)
     const double half = 0.5 * it.getSize();
-    const float z_top = static_cast<float>(it.getZ() + half - 0.5 * res);
-    const float z_bottom = static_cast<float>(it.getZ() - half + 0.5 * res);
+    float z_top = static_cast<float>(it.getZ() + half - 0.5 * res);
+    float z_bottom = static_cast<float>(it.getZ() - half + 0.5 * res);
+    // a single voxel with measured points: their true heights (merged blocks and voxels
+    // without a record keep the voxel centres)
+    if (it.getSize() < 1.5 * res) {
+      const auto found = tree_->z_range.find(Pack(it.getKey()));
+      if (found != tree_->z_range.end()) {
+        z_bottom = found->second.first;
+        z_top = found->second.second;
+      }
+    }
     const int fx0 = std::max(0, static_cast<int>(std::lround((it.getX() - half - lo.x()) / res)));
     const int fy0 = std::max(0, static_cast<int>(std::lround((it.getY() - half - lo.y()) / res)));
     const int fx1 =

@@ -9,10 +9,15 @@
 ///    keys (deterministic, one updateNode per distinct voxel, lazy inner updates);
 ///  - clears only the output's band: in each hit column, the voxels already in the tree within
 ///    clear_band_m above the highest hit lose occupancy (they were seen through);
+///  - keeps, per voxel hit, the highest and lowest point height measured in it, so that the
+///    extraction compares true heights rather than voxel centres (0.1 m voxels quantise a rock
+///    of 0.36 m to 0.3 m, under a 0.33 m limit);
 ///  - prunes voxels farther than keep_radius_m from the rover, so memory stays bounded.
 /// InsertWithRayCasting() is the naive insertPointCloud on the same tree (for the benchmark
-/// and for cross-checks). Extract() reads the occupied voxels around the rover into a surface
-/// raster and applies ExtractObstacles() (perception/obstacle_grid.h).
+/// and for cross-checks; it records the point heights too). Extract() reads the occupied voxels
+/// around the rover into a surface raster (per column the highest point of its highest
+/// occupied voxel, the lowest of its lowest) and applies ExtractObstacles()
+/// (perception/obstacle_grid.h).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <memory>

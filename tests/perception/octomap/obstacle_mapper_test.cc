@@ -182,6 +182,31 @@ TEST_CASE(
   CHECK(occupied < 0.02 * known);
 }
 
+TEST_CASE("Rock heights are measured, not quantised to the 0.1 m voxels, against a 0.33 m limit") {
+  ObstacleMapParams params;
+  params.hazard_height_m = 0.33;
+  params.body_clearance_m = 0.6;
+  const auto level_at = [&](double z0, double box_height_m, double* rise_m) {
+    SyntheticTerrain terrain;
+    terrain.z0 = z0;
+    terrain.boxes = {{{4.0, 1.0}, 0.5, 0.5, box_height_m}};
+    ObstacleMapper mapper(params);
+    const Eigen::Isometry3d X_WL = SensorPose(terrain, 0.0, 0.0, kSensorHeight);
+    mapper.Insert(ScanLidar(terrain, X_WL, TestLidar(), 3), X_WL);
+    const nav::GridMap grid = mapper.Extract(X_WL.translation());
+    const auto cell = *grid.CellOf({3.75, 0.75});
+    *rise_m = grid.at("rise_m", cell);
+    return grid.at("occupancy", cell);
+  };
+  double rise = 0.0;
+  // ground at 0.01 m, top at 0.37 m: the voxel centres differ by 0.3 m, the rock is 0.36 m
+  CHECK(level_at(0.01, 0.36, &rise) == 90.0f);
+  CHECK(rise == doctest::Approx(0.36).epsilon(0.06));
+  // ground at 0.095 m, top at 0.405 m: the voxel centres differ by 0.4 m, the rock is 0.31 m
+  CHECK(level_at(0.095, 0.31, &rise) == nav::kFreeCost);
+  CHECK(rise == doctest::Approx(0.31).epsilon(0.06));
+}
+
 TEST_CASE("A pit deeper than the hazard depth is marked") {
   SyntheticTerrain terrain;
   terrain.pits = {RoundPit{{5.0, 1.0}, 0.8, 0.6}, RoundPit{{-4.0, -3.0}, 0.6, 1.0}};
