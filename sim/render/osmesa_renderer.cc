@@ -5,6 +5,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <memory>
@@ -319,6 +320,13 @@ OsmesaRenderer::OsmesaRenderer(const TerrainModel& terrain, const RenderSettings
                          OSMESA_CONTEXT_MINOR_VERSION,
                          3,
                          0};
+  // Mesa 22.3's OSMesa dereferences a null screen (SIGSEGV in OSMesaCreateContextAttribs) when
+  // GALLIUM_DRIVER names a driver it cannot create: refuse those names before calling it
+  if (const char* driver = std::getenv("GALLIUM_DRIVER"); driver != nullptr && *driver != '\0' &&
+                                                          std::strcmp(driver, "llvmpipe") != 0 &&
+                                                          std::strcmp(driver, "softpipe") != 0)
+    throw std::runtime_error(std::string("OSMesa: cannot create a context: GALLIUM_DRIVER=") +
+                             driver + " is not a software driver OSMesa has (llvmpipe); unset it");
   context_.reset(OSMesaCreateContextAttribs(attribs, nullptr));
   if (!context_)
     throw std::runtime_error(
