@@ -21,6 +21,7 @@ int BenchNav(const std::vector<std::string>& args);      // tools/bench_nav.cc
 int BenchRender(const std::vector<std::string>& args);   // tools/bench_render.cc
 int BenchPerception(const std::vector<std::string>& args);  // tools/bench_perception.cc
 int BenchSim(const std::vector<std::string>& args);      // tools/bench_sim.cc
+int BenchLoop(const std::vector<std::string>& args);     // tools/bench_loop.cc
 
 /// Every benchmark (defined in cmd_bench.cc).
 const std::vector<Bench>& Benches();

@@ -13,6 +13,8 @@ const std::vector<Bench>& Benches() {
   static const std::vector<Bench> benches = {
       {"terrain", "terrain generation time for the mixed scene at 0.1 m", BenchTerrain},
       {"sim", "physics RTF, lidar/depth rays/s vs Bullet rayTest, peak memory (mixed)", BenchSim},
+      {"loop", "closed-loop RTF of the multi-mode traversal beside physics alone (mixed)",
+       BenchLoop},
       {"nav", "A* on 200², 400², 2000² cost grids; B-spline, smoothing, pure pursuit", BenchNav},
       {"render", "camera frame time (640×480, shadows) on the mixed scene", BenchRender},
       {"perception", "obstacle map (vs naive OctoMap), elevation map, costmap update times", BenchPerception},
