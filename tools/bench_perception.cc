@@ -3,10 +3,13 @@
 // costmap at the default sensor sizes, on a generated scene; with --table1, the geometric
 // classifier on the paper's twelve Table I presets beside the paper's figures.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <numbers>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -83,6 +86,27 @@ struct Table1Options {
   std::string classifier_path;
 };
 
+// The elevation map a rover standing at `pose` builds from one lidar scan and `depth_turns`
+// depth frames turning in place (what the classifier sees at a survey stop).
+nav::GridMap SenseElevation(const sim::TerrainModel& terrain, const sim::RoverModel& model,
+                            const sim::Pose2Spec& pose, const Table1Options& opt,
+                            std::uint64_t seed, Eigen::Vector2d* p_WR) {
+  const sim::World world(terrain, model, sim::WorldParams{}, pose);
+  const Eigen::Isometry3d X_WR = world.state().X_WR;
+  std::mt19937_64 rng(seed);
+  perception::ElevationMap map({});
+  map.MoveTo(X_WR.translation().head<2>());
+  if (opt.lidar)
+    for (const auto& c : ScanAtPose(world, model, X_WR, RangeSensor::kLidar, 1, 1, rng))
+      map.Update(c.points_L, c.X_WL);
+  if (opt.depth_turns > 0)
+    for (const auto& c :
+         ScanAtPose(world, model, X_WR, RangeSensor::kDepth, opt.depth_turns, 1, rng))
+      map.Update(c.points_L, c.X_WL);
+  *p_WR = X_WR.translation().head<2>();
+  return map.ToGridMap();
+}
+
 nlohmann::json RunTable1(const Table1Options& opt) {
   const sim::RoverModel model;
   const perception::GeometricClassifierParams params =
@@ -101,20 +125,9 @@ nlohmann::json RunTable1(const Table1Options& opt) {
     nlohmann::json per_pose = nlohmann::json::array();
     std::string truth_name;
     for (std::size_t k = 0; k < poses.size(); ++k) {
-      const sim::World world(terrain, model, sim::WorldParams{}, poses[k]);
-      const Eigen::Isometry3d X_WR = world.state().X_WR;
-      std::mt19937_64 rng(100 + k);
-      perception::ElevationMap map({});
-      map.MoveTo(X_WR.translation().head<2>());
-      if (opt.lidar)
-        for (const auto& c : ScanAtPose(world, model, X_WR, RangeSensor::kLidar, 1, 1, rng))
-          map.Update(c.points_L, c.X_WL);
-      if (opt.depth_turns > 0)
-        for (const auto& c :
-             ScanAtPose(world, model, X_WR, RangeSensor::kDepth, opt.depth_turns, 1, rng))
-          map.Update(c.points_L, c.X_WL);
-      const auto c =
-          perception::ClassifyGeometric(map.ToGridMap(), X_WR.translation().head<2>(), params);
+      Eigen::Vector2d p_WR;
+      const nav::GridMap elevation = SenseElevation(terrain, model, poses[k], opt, 100 + k, &p_WR);
+      const auto c = perception::ClassifyGeometric(elevation, p_WR, params);
       const auto truth = terrain.ClassAt({poses[k].x_m, poses[k].y_m});
       truth_name = truth ? sim::ToString(*truth) : "none";
       rock += c.metrics.rock_cells;
@@ -161,6 +174,253 @@ nlohmann::json RunTable1(const Table1Options& opt) {
           {"sensors", {{"lidar", opt.lidar}, {"depth_turns", opt.depth_turns}}}};
 }
 
+// calibration ---------------------------------------------------------------------------------
+
+struct CalibrationOptions {
+  int scenes_per_recipe{2};  // generated scenes per Table I recipe
+  int poses_per_scene{5};
+  std::uint64_t seed{7001};  // base seed of the generated scenes and their poses
+  std::string out;           // thresholds file written (default: the asset)
+};
+
+struct CalibrationSample {
+  nav::TerrainClass truth;
+  nav::GridMap elevation;
+  Eigen::Vector2d p_WR;
+  std::string scene;
+};
+
+int ClassIndex(nav::TerrainClass c) { return static_cast<int>(c); }
+
+// correct answers per class of the decision rule on the metrics
+std::array<int, 3> CorrectPerClass(const std::vector<perception::GeometricMetrics>& metrics,
+                                   const std::vector<CalibrationSample>& samples,
+                                   const perception::GeometricClassifierParams& p) {
+  std::array<int, 3> correct{0, 0, 0};
+  for (std::size_t i = 0; i < samples.size(); ++i)
+    correct[ClassIndex(samples[i].truth)] +=
+        perception::AssessGeometricMetrics(metrics[i], p).terrain == samples[i].truth;
+  return correct;
+}
+
+// balanced accuracy: the mean over the classes of the fraction answered right
+double Balanced(const std::array<int, 3>& correct, const std::array<int, 3>& count) {
+  double sum = 0.0;
+  int classes = 0;
+  for (int c = 0; c < 3; ++c)
+    if (count[c] > 0) sum += static_cast<double>(correct[c]) / count[c], ++classes;
+  return classes > 0 ? sum / classes : 0.0;
+}
+
+// candidate thresholds: midpoints between consecutive distinct sorted values (and one beyond)
+std::vector<double> Midpoints(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+  std::vector<double> out;
+  for (std::size_t i = 0; i + 1 < v.size(); ++i) out.push_back(0.5 * (v[i] + v[i + 1]));
+  if (!v.empty()) out.push_back(v.back() + 1.0);
+  return out;
+}
+
+// The index of the middle of the longest run of best-scoring candidates (sorted candidates):
+// the threshold farthest from the samples on either side among the equally good ones.
+std::size_t MiddleOfBest(const std::vector<double>& score) {
+  const double best = *std::max_element(score.begin(), score.end());
+  std::size_t best_start = 0, best_len = 0;
+  for (std::size_t i = 0; i < score.size();) {
+    if (score[i] < best - 1e-12) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j < score.size() && score[j] >= best - 1e-12) ++j;
+    if (j - i > best_len) best_start = i, best_len = j - i;
+    i = j;
+  }
+  return best_start + (best_len - 1) / 2;
+}
+
+// Scenes drawn from the Table I recipes (each preset's generator parameters) with seeds and
+// survey poses of their own: the same population as the presets, disjoint samples.
+std::vector<CalibrationSample> CalibrationScenes(const CalibrationOptions& opt,
+                                                 const Table1Options& sensing) {
+  const sim::RoverModel model;
+  std::vector<std::uint64_t> preset_seeds;
+  std::vector<sim::SceneSpec> recipes;
+  for (const auto& paper : kPaperTable1) {
+    recipes.push_back(LoadSceneSpec(paper.scene));
+    preset_seeds.push_back(recipes.back().seed);
+  }
+  std::vector<CalibrationSample> samples;
+  std::printf("calibration scenes (%d per Table I recipe, %d poses each):\n", opt.scenes_per_recipe,
+              opt.poses_per_scene);
+  for (std::size_t r = 0; r < recipes.size(); ++r) {
+    for (int k = 0; k < opt.scenes_per_recipe; ++k) {
+      sim::SceneSpec spec = recipes[r];
+      spec.seed = opt.seed + 1000 * r + k;
+      if (std::find(preset_seeds.begin(), preset_seeds.end(), spec.seed) != preset_seeds.end())
+        throw UsageError("--calibrate-seed: " + std::to_string(spec.seed) +
+                         " is a Table I preset's seed; calibration scenes must differ");
+      spec.name = "calibration-" + std::string(kPaperTable1[r].scene) + "-" + std::to_string(k);
+      // survey poses of its own: uniform in the interior, 20 m in view, ≥ 10 m apart
+      std::mt19937_64 rng(spec.seed * 0x9E3779B97F4A7C15ull + 1);
+      std::uniform_real_distribution<double> ux(15.0, spec.size_x_m - 15.0),
+          uy(15.0, spec.size_y_m - 15.0), yaw(-std::numbers::pi, std::numbers::pi);
+      spec.survey_poses.clear();
+      for (int tries = 0;
+           static_cast<int>(spec.survey_poses.size()) < opt.poses_per_scene && tries < 10000;
+           ++tries) {
+        const sim::Pose2Spec p{ux(rng), uy(rng), yaw(rng)};
+        bool apart = true;
+        for (const auto& q : spec.survey_poses)
+          apart = apart && std::hypot(p.x_m - q.x_m, p.y_m - q.y_m) >= 10.0;
+        if (apart) spec.survey_poses.push_back(p);
+      }
+      spec.Validate();
+      const sim::TerrainModel terrain = GenerateSceneTerrain(spec);
+      for (std::size_t i = 0; i < spec.survey_poses.size(); ++i) {
+        const auto& pose = spec.survey_poses[i];
+        const auto truth = terrain.ClassAt({pose.x_m, pose.y_m});
+        if (!truth) continue;
+        CalibrationSample s;
+        s.truth = static_cast<nav::TerrainClass>(static_cast<int>(*truth));
+        s.elevation = SenseElevation(terrain, model, pose, sensing, spec.seed + 17 * i, &s.p_WR);
+        s.scene = spec.name;
+        samples.push_back(std::move(s));
+      }
+      std::printf("  %-28s seed %llu, %zu poses\n", spec.name.c_str(),
+                  static_cast<unsigned long long>(spec.seed), spec.survey_poses.size());
+    }
+  }
+  return samples;
+}
+
+// Fits the thresholds of the decision rule to the samples, in two stages: challenging vs the
+// rest from the slope metrics (mean slope threshold, optionally the variance rule), then rocky
+// vs flat from the rock grid number among the rest, over a grid of the rock-cell definition
+// (window and standard-deviation threshold). Each threshold is the middle of the widest range
+// that maximises the balanced accuracy.
+nlohmann::json Calibrate(const CalibrationOptions& opt, const Table1Options& sensing) {
+  const std::vector<CalibrationSample> samples = CalibrationScenes(opt, sensing);
+  if (samples.empty()) throw std::runtime_error("calibration: no samples");
+  std::array<int, 3> count{0, 0, 0};
+  for (const auto& s : samples) ++count[ClassIndex(s.truth)];
+  perception::GeometricClassifierParams best =
+      LoadGeometricClassifierParams(sensing.classifier_path);
+
+  // stage 1: the slope metrics do not depend on the rock-cell definition
+  std::vector<perception::GeometricMetrics> metrics;
+  for (const auto& s : samples)
+    metrics.push_back(perception::ClassifyGeometric(s.elevation, s.p_WR, best).metrics);
+  const auto challenging_score = [&](const perception::GeometricClassifierParams& p) {
+    // balanced accuracy of "challenging or not"
+    int tp = 0, tn = 0, pos = 0, neg = 0;
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      const bool truth = samples[i].truth == nav::TerrainClass::kChallenging;
+      const bool said = perception::AssessGeometricMetrics(metrics[i], p).terrain ==
+                        nav::TerrainClass::kChallenging;
+      pos += truth, neg += !truth;
+      tp += truth && said, tn += !truth && !said;
+    }
+    return 0.5 * (pos ? double(tp) / pos : 1.0) + 0.5 * (neg ? double(tn) / neg : 1.0);
+  };
+  std::vector<double> slopes, variances;
+  for (const auto& m : metrics)
+    slopes.push_back(m.mean_slope_deg), variances.push_back(m.slope_variance_deg2);
+  const std::vector<double> slope_cand = Midpoints(slopes), var_cand = Midpoints(variances);
+  // slope rule alone
+  perception::GeometricClassifierParams p = best;
+  p.challenging_slope_variance_deg2 = 1e9;
+  p.challenging_min_slope_deg = 0.0;
+  std::vector<double> score;
+  for (double t : slope_cand) {
+    p.challenging_slope_deg = t;
+    score.push_back(challenging_score(p));
+  }
+  p.challenging_slope_deg = slope_cand[MiddleOfBest(score)];
+  double stage1 = challenging_score(p);
+  // the variance rule (with a minimum slope) on top, kept only when it answers more right
+  for (double t_min : {0.0, 2.0, 4.0, 6.0, 8.0}) {
+    perception::GeometricClassifierParams q = p;
+    q.challenging_min_slope_deg = t_min;
+    std::vector<double> vs;
+    for (double t : var_cand) {
+      q.challenging_slope_variance_deg2 = t;
+      vs.push_back(challenging_score(q));
+    }
+    const std::size_t k = MiddleOfBest(vs);
+    if (vs[k] > stage1 + 1e-9) {
+      stage1 = vs[k];
+      p.challenging_min_slope_deg = t_min;
+      p.challenging_slope_variance_deg2 = var_cand[k];
+    }
+  }
+  best = p;
+
+  // stage 2: rocky vs flat over the rock-cell definitions
+  double best_score = -1.0;
+  for (double window : {0.3, 0.5}) {
+    for (double std_m : {0.03, 0.04, 0.05, 0.06, 0.08, 0.1, 0.12, 0.15}) {
+      perception::GeometricClassifierParams q = best;
+      q.std_window_m = window;
+      q.rock_std_threshold_m = std_m;
+      std::vector<perception::GeometricMetrics> m2;
+      std::vector<double> rock_cells;
+      for (const auto& s : samples) {
+        m2.push_back(perception::ClassifyGeometric(s.elevation, s.p_WR, q).metrics);
+        rock_cells.push_back(m2.back().rock_cells);
+      }
+      const std::vector<double> cand = Midpoints(rock_cells);
+      std::vector<double> sc;
+      for (double t : cand) {
+        q.rocky_rock_cells = t;
+        sc.push_back(Balanced(CorrectPerClass(m2, samples, q), count));
+      }
+      const std::size_t k = MiddleOfBest(sc);
+      if (sc[k] > best_score + 1e-9) {
+        best_score = sc[k];
+        best = q;
+        best.rocky_rock_cells = std::round(cand[k]);
+        metrics = m2;
+      }
+    }
+  }
+  best.Validate();
+
+  // report and write
+  const std::array<int, 3> correct = CorrectPerClass(metrics, samples, best);
+  std::printf(
+      "calibrated on %zu poses: flat %d/%d, rocky %d/%d, challenging %d/%d (balanced %.1f%%)\n",
+      samples.size(), correct[0], count[0], correct[1], count[1], correct[2], count[2],
+      100.0 * Balanced(correct, count));
+  std::printf(
+      "  rock cells: std > %.3f m in %.1f m windows, rocky from %.0f cells; challenging from "
+      "%.2f deg mean slope",
+      best.rock_std_threshold_m, best.std_window_m, best.rocky_rock_cells,
+      best.challenging_slope_deg);
+  if (best.challenging_slope_variance_deg2 < 1e9)
+    std::printf(" or %.1f deg2 slope variance with >= %.1f deg",
+                best.challenging_slope_variance_deg2, best.challenging_min_slope_deg);
+  std::printf("\n");
+  const std::string out = opt.out.empty()
+                              ? (AssetsDir() / "perception" / "geometric_classifier.json").string()
+                              : opt.out;
+  WriteFileAtomic(out, nav::io::ToJson(best).dump(2) + "\n");
+  std::printf("  wrote %s\n", out.c_str());
+  nlohmann::json per_sample = nlohmann::json::array();
+  for (std::size_t i = 0; i < samples.size(); ++i)
+    per_sample.push_back({{"scene", samples[i].scene},
+                          {"p_WR", {samples[i].p_WR.x(), samples[i].p_WR.y()}},
+                          {"truth", nav::ToString(samples[i].truth)},
+                          {"metrics", nav::io::ToJson(metrics[i])}});
+  return {{"samples", per_sample},
+          {"correct", {{"flat", correct[0]}, {"rocky", correct[1]}, {"challenging", correct[2]}}},
+          {"count", {{"flat", count[0]}, {"rocky", count[1]}, {"challenging", count[2]}}},
+          {"balanced_accuracy", Balanced(correct, count)},
+          {"params", nav::io::ToJson(best)},
+          {"written", out}};
+}
+
 }  // namespace
 
 int BenchPerception(const std::vector<std::string>& args) {
@@ -171,6 +431,11 @@ int BenchPerception(const std::vector<std::string>& args) {
                                         {"--table1-only", false},
                                         {"--table1-depth-turns"},
                                         {"--classifier"},
+                                        {"--calibrate", false},
+                                        {"--calibrate-scenes"},
+                                        {"--calibrate-poses"},
+                                        {"--calibrate-seed"},
+                                        {"--calibrate-out"},
                                         {"--json"}});
   if (a.help()) {
     std::printf(
@@ -191,7 +456,18 @@ int BenchPerception(const std::vector<std::string>& args) {
         "frames turning in place (default 4), and prints its metrics and accuracy per group "
         "beside\n"
         "the paper's. --table1-only skips the timings.\n\n"
-        "example:\n  rover bench perception --repeats 20 --table1 --json perception.json\n");
+        "With --calibrate (no timings) first fits the geometric classifier's thresholds on scenes\n"
+        "generated from the Table I recipes (each preset's terrain and rock parameters) with\n"
+        "seeds and survey poses of their own, never the presets themselves: S scenes per recipe\n"
+        "(--calibrate-scenes, default 2), P poses each (--calibrate-poses, default 5), seeds\n"
+        "SEED + 1000 r + k (--calibrate-seed, default 7001). The rule is fitted in two stages\n"
+        "(challenging from mean slope and optionally slope variance, then rocky vs flat from\n"
+        "the rock grid number over a grid of rock-cell definitions), each threshold the middle of\n"
+        "the widest range of best balanced accuracy. Writes the thresholds to --calibrate-out\n"
+        "(default assets/perception/geometric_classifier.json); with --table1 the Table I run\n"
+        "then uses them.\n\n"
+        "examples:\n  rover bench perception --repeats 20 --table1 --json perception.json\n"
+        "  rover bench perception --calibrate --table1 --json calibration.json\n");
     return kExitOk;
   }
   const int repeats = a.GetInt("--repeats", 20);
@@ -204,9 +480,24 @@ int BenchPerception(const std::vector<std::string>& args) {
   if (t1.depth_turns < 0 || t1.depth_turns > 36)
     throw UsageError("--table1-depth-turns: must be in [0, 36]");
   t1.classifier_path = a.GetOr("--classifier", "");
+  CalibrationOptions cal;
+  cal.scenes_per_recipe = a.GetInt("--calibrate-scenes", cal.scenes_per_recipe);
+  if (cal.scenes_per_recipe < 1 || cal.scenes_per_recipe > 50)
+    throw UsageError("--calibrate-scenes: must be in [1, 50]");
+  cal.poses_per_scene = a.GetInt("--calibrate-poses", cal.poses_per_scene);
+  if (cal.poses_per_scene < 1 || cal.poses_per_scene > 9)
+    throw UsageError("--calibrate-poses: must be in [1, 9]");
+  const int cal_seed = a.GetInt("--calibrate-seed", static_cast<int>(cal.seed));
+  if (cal_seed < 0) throw UsageError("--calibrate-seed: must be >= 0");
+  cal.seed = static_cast<std::uint64_t>(cal_seed);
+  cal.out = a.GetOr("--calibrate-out", "");
   nlohmann::json out;
 
-  if (!a.Has("--table1-only")) {
+  if (a.Has("--calibrate")) {
+    out["calibration"] = Calibrate(cal, t1);
+    t1.classifier_path = out["calibration"]["written"].get<std::string>();
+  }
+  if (!a.Has("--table1-only") && !a.Has("--calibrate")) {
     const std::string scene = a.GetOr("--scene", "rocky");
     const sim::TerrainModel terrain = LoadTerrain(scene);
     const sim::Pose2Spec pose =

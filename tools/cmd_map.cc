@@ -46,7 +46,7 @@ constexpr const char* kUsage =
     "Rover limits come from the default rover model (sim/rover_model.h).\n\n"
     "DIR receives map.png (colour), map.json (resolution, origin, every layer row by row, row 0\n"
     "the southern row; null = no data), map.csv (one line per cell), classifier.json (Table I\n"
-    "metrics and the assessment), truth.json (rocks within 10 m above the hazard height and\n"
+    "metrics and the assessment), truth.json (rocks within 10 m above the climbable step and\n"
     "whether they were marked, false occupied cells; obstacle kind) and config.json (the resolved\n"
     "parameters).\n\n"
     "options:\n"
@@ -247,13 +247,14 @@ double OuterRadius(const sim::Rock& rock) {
   return r;
 }
 
-// Rocks within 10 m taller than the hazard height: marked when an occupied cell (either level)
+// Rocks within 10 m taller than the climbable step: marked when an occupied cell (either level)
 // overlaps the footprint; those above the body clearance should meet a 100 cell. Occupied cells
 // not overlapping any rock, pit, crack or crater rim are false.
 nlohmann::json ObstacleTruth(const sim::TerrainModel& terrain, const nav::GridMap& grid,
                              const Eigen::Vector2d& p_WR,
-                             const perception::ObstacleMapParams& params) {
-  const double hazard_height_m = params.hazard_height_m;
+                             const perception::ObstacleMapParams& params, double climbable_step_m) {
+  // the hazard is a rock the wheels cannot climb; the map flags from a lower height (a margin)
+  const double hazard_height_m = climbable_step_m;
   const double half_diag = 0.5 * std::sqrt(2.0) * grid.resolution_m();
   const auto& occ = grid.layer("occupancy");
   // the largest occupancy of a cell overlapping the disc
@@ -324,6 +325,7 @@ nlohmann::json ObstacleTruth(const sim::TerrainModel& terrain, const nav::GridMa
   }
   nlohmann::json j;
   j["hazard_height_m"] = hazard_height_m;
+  j["detection_height_m"] = params.hazard_height_m;
   j["body_clearance_m"] = params.body_clearance_m;
   j["tall_rocks_within_10m"] = tall;
   j["tall_rocks_marked"] = marked;
@@ -424,7 +426,8 @@ int RunMap(const std::vector<std::string>& args) {
     for (const auto& c : clouds) mapper.Insert(c.points_L, c.X_WL);
     grid = mapper.Extract(X_WR.translation());
     layer = "occupancy";
-    truth = ObstacleTruth(terrain, grid, X_WR.translation().head<2>(), obstacle_params);
+    truth = ObstacleTruth(terrain, grid, X_WR.translation().head<2>(), obstacle_params,
+                          model.suspension.max_step_m);
   } else if (req.kind == MapKind::kElevation) {
     grid = elevation_grid;
     layer = "elevation_m";
@@ -480,7 +483,7 @@ int RunMap(const std::vector<std::string>& args) {
         "truth: %d of %d rocks taller than %.2f m within 10 m marked; %d of %d known cells "
         "occupied without a hazard under them\n",
         truth["tall_rocks_marked"].get<int>(), truth["tall_rocks_within_10m"].get<int>(),
-        obstacle_params.hazard_height_m, truth["unexplained_occupied_cells"].get<int>(), known);
+        model.suspension.max_step_m, truth["unexplained_occupied_cells"].get<int>(), known);
   const auto& m = classification.metrics;
   std::printf(
       "geometric classifier: %s (rock cells %d, mean slope %.2f deg, slope variance %.1f "

@@ -9,16 +9,6 @@
 #include "tools/scene_loader.h"
 
 namespace rover::tools {
-namespace {
-
-/// Perception flags steps from this fraction of the climbable step up: a rock 1 cm above the
-/// limit is as dangerous as a taller one, but 0.1 m voxels, range noise and the local ground
-/// fit cannot tell it from one 1 cm below (seen: 0.334 and 0.337 m rocks unmarked under a
-/// 0.33 m limit struck the wheels). The straddle level (body clearance) keeps no margin: the
-/// belly's clearance is not a knife edge the wheels meet first.
-constexpr double kStepDetectionFraction = 0.85;
-
-}  // namespace
 
 perception::RoverLimits RoverLimitsFromModel(const sim::RoverModel& model) {
   perception::RoverLimits limits;

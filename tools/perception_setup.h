@@ -17,17 +17,24 @@
 
 namespace rover::tools {
 
+/// Perception flags steps from this fraction of the climbable step up: a rock 1 cm above the
+/// limit is as dangerous as a taller one, but 0.1 m voxels, range noise and the local ground
+/// fit cannot tell it from one 1 cm below (seen: 0.334 and 0.337 m rocks unmarked under a
+/// 0.33 m limit struck the wheels). The straddle level (body clearance) keeps no margin: the
+/// belly's clearance is not a knife edge the wheels meet first.
+inline constexpr double kStepDetectionFraction = 0.85;
+
 /// The perception limits of a rover model: max slope = the safety monitor's roll/pitch limit
 /// (the smaller), max step = the suspension's climbable step, max depth = the wheel radius (a
 /// wheel that drops deeper than its radius meets the far edge as a step), footprint = the
 /// overall envelope.
 perception::RoverLimits RoverLimitsFromModel(const sim::RoverModel& model);
 
-/// `base` with the rover model's limits filled in: hazard_height_m = the suspension's climbable
-/// step (suspension.max_step_m: a wheel must not touch a higher rock, occupancy
-/// step_occupancy), hazard_depth_m = the wheel radius (as RoverLimitsFromModel), body_clearance_m
-/// = the belly's ground clearance (chassis.ground_clearance_m: nothing of the rover may pass over
-/// a higher rock, occupancy 100).
+/// `base` with the rover model's limits filled in: hazard_height_m = kStepDetectionFraction ×
+/// the suspension's climbable step (suspension.max_step_m: a wheel must not touch a higher rock,
+/// occupancy step_occupancy), hazard_depth_m = the wheel radius (as RoverLimitsFromModel),
+/// body_clearance_m = the belly's ground clearance (chassis.ground_clearance_m: nothing of the
+/// rover may pass over a higher rock, occupancy 100).
 /// @throws std::invalid_argument when the result does not validate (e.g. a clearance not above
 /// the climbable step), naming the field.
 perception::ObstacleMapParams ObstacleMapParamsFromModel(
