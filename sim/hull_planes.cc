@@ -58,6 +58,8 @@ std::vector<Eigen::Vector4d> ConvexHullPlanes(const std::vector<Eigen::Vector3d>
     }
     planes.emplace_back(n.x(), n.y(), n.z(), d - n.dot(mean));  // back to the input frame
   }
+  // a flat set gives a two-sided polygon, not a solid: no polytope
+  if (planes.size() < 4) planes.clear();
   return planes;
 }
 

@@ -276,7 +276,7 @@ struct ImuParams {
 struct OdometryParams {
   double wheel_speed_noise_frac{0.01};  ///< σ of the per-sample relative wheel-speed error
   double radius_error_frac{0.005};      ///< σ of the fixed relative error of the assumed radius
-  double attitude_gain{0.02};           ///< complementary filter: weight of gravity per update
+  double attitude_gain{0.005};           ///< complementary filter: weight of gravity per update
 
   template <class A>
   void Serialize(A* a) {

@@ -91,11 +91,42 @@ TEST_CASE("bad run requests are rejected before anything is written") {
   CHECK_THROWS_WITH_AS(tools::RunTraverse(req), doctest::Contains("--classifier"),
                        std::invalid_argument);
   req.classifier = "oracle";
+  req.pose = "gps";
+  CHECK_THROWS_WITH_AS(tools::RunTraverse(req), doctest::Contains("--pose: expected truth or"),
+                       std::invalid_argument);
+  req.pose = "estimated";
   std::ofstream(dir / "config.json") << R"({"runner": {"control_rate_hz": 0}})";
   req.config_path = (dir / "config.json").string();
   CHECK_THROWS_WITH_AS(tools::RunTraverse(req),
                        doctest::Contains("runner.control_rate_hz: must be in [1, 100]"),
                        std::invalid_argument);
   CHECK_FALSE(fs::exists(dir / "run"));
+  fs::remove_all(dir);
+}
+
+TEST_CASE("--save-plans writes what the planner saw at each replan, named in the events") {
+  const fs::path dir = TempDir("plans");
+  std::ofstream(dir / "scene.json") << Scene(true);
+  tools::RunRequest req;
+  req.scene = (dir / "scene.json").string();
+  req.mode = "safe";
+  req.save_plans = true;
+  req.pose = "truth";
+  req.out_dir = (dir / "run").string();
+  const tools::RunMetrics m = tools::RunTraverse(req);
+  CHECK(m.replans >= 1);
+  std::ifstream events(dir / "run" / "events.jsonl");
+  int replans = 0, images = 0;
+  for (std::string line; std::getline(events, line);) {
+    const auto e = nlohmann::json::parse(line);
+    if (e["kind"] != "replan") continue;
+    ++replans;
+    if (e.contains("plan_image") && fs::exists(dir / "run" / e["plan_image"].get<std::string>()))
+      ++images;
+  }
+  CHECK(replans == m.replans);
+  CHECK(images == replans);
+  const auto config = nlohmann::json::parse(std::ifstream(dir / "run" / "config.json"));
+  CHECK(config["pose"] == "truth");
   fs::remove_all(dir);
 }
