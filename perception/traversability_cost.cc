@@ -20,20 +20,26 @@ void TraversabilityCostParams::Validate() const {
   nav::CheckThat(slope_weight + step_weight + roughness_weight > 0.0, "slope_weight",
                  "the three weights must not all be 0");
   nav::CheckRange("min_known_fraction", min_known_fraction, 1e-3, 1.0);
+  if (body_clearance_m != 0.0) {
+    nav::CheckRange("body_clearance_m", body_clearance_m, 0.0, 5.0);
+    nav::CheckThat(body_clearance_m > limits.max_step_m, "body_clearance_m",
+                   "must exceed limits.max_step_m (or be 0: off)");
+  }
 }
 
 float TraversabilityCost(double slope_rad, double step_m, double roughness_m,
                          const TraversabilityCostParams& params) {
   const double max_slope_rad = params.limits.max_slope_deg * std::numbers::pi / 180.0;
-  if (slope_rad > max_slope_rad || step_m > params.limits.max_step_m ||
-      roughness_m > params.max_roughness_m)
-    return nav::kLethalCost;
+  if (slope_rad > max_slope_rad || roughness_m > params.max_roughness_m) return nav::kLethalCost;
+  if (step_m > params.limits.max_step_m)
+    return params.body_clearance_m > 0.0 && step_m <= params.body_clearance_m ? kStraddleCost
+                                                                              : nav::kLethalCost;
   const double weight_sum = params.slope_weight + params.step_weight + params.roughness_weight;
   const double score = (params.slope_weight * slope_rad / max_slope_rad +
                         params.step_weight * step_m / params.limits.max_step_m +
                         params.roughness_weight * roughness_m / params.max_roughness_m) /
                        weight_sum;
-  return static_cast<float>(99.0 * std::clamp(score, 0.0, 1.0));
+  return static_cast<float>(98.0 * std::clamp(score, 0.0, 1.0));
 }
 
 nav::GridMap ComputeTraversabilityCost(const nav::GridMap& elevation,

@@ -205,6 +205,9 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
   // the safe mode straddles the obstacle grid's "step" cells (between the wheels, under the belly)
   cfg.nav.safe.astar.straddle.obstacle_cost = cfg.obstacle_map.step_occupancy;
   cfg.nav.map_server.safe_straddle_cost = cfg.obstacle_map.step_occupancy;
+  // and the conservative mode the costmap's step-only cells
+  cfg.cost.body_clearance_m = model.chassis.ground_clearance_m;
+  cfg.nav.conservative.astar.straddle.obstacle_cost = perception::kStraddleCost;
   if (fixed_mode) {
     cfg.nav.manager.initial_mode = *fixed_mode;
     cfg.nav.manager.allow_escalation = false;

@@ -125,13 +125,25 @@ TEST_CASE("Unknown cells stay -1 and known cells get a cost in [0, 100]") {
     CHECK(c == nav::kUnknownCost);
 }
 
-TEST_CASE("TraversabilityCost is lethal exactly past each limit and below 99 inside them") {
+TEST_CASE("TraversabilityCost is lethal exactly past each limit and at most 98 inside them") {
   const auto p = Params();
   CHECK(TraversabilityCost(0, 0, 0, p) == 0.0f);
-  CHECK(TraversabilityCost(24.9 * kDeg, 0.299, 0.149, p) < 99.0f);
+  CHECK(TraversabilityCost(24.9 * kDeg, 0.299, 0.149, p) < 98.0f + 1e-4f);
   CHECK(TraversabilityCost(25.1 * kDeg, 0, 0, p) == nav::kLethalCost);
   CHECK(TraversabilityCost(0, 0.301, 0, p) == nav::kLethalCost);
   CHECK(TraversabilityCost(0, 0, 0.151, p) == nav::kLethalCost);
+  // with a belly clearance, a step the rover may straddle gets the straddle level, taller 100;
+  // slope and roughness stay lethal
+  TraversabilityCostParams straddle = p;
+  straddle.body_clearance_m = 0.6;
+  CHECK(TraversabilityCost(0, 0.301, 0, straddle) == kStraddleCost);
+  CHECK(TraversabilityCost(0, 0.6, 0, straddle) == kStraddleCost);
+  CHECK(TraversabilityCost(0, 0.61, 0, straddle) == nav::kLethalCost);
+  CHECK(TraversabilityCost(0, 0.4, 0.151, straddle) == nav::kLethalCost);
+  CHECK(TraversabilityCost(25.1 * kDeg, 0.4, 0, straddle) == nav::kLethalCost);
+  straddle.body_clearance_m = 0.2;  // below the step limit
+  CHECK_THROWS_WITH_AS(straddle.Validate(), doctest::Contains("body_clearance_m"),
+                       std::invalid_argument);
   TraversabilityCostParams bad = p;
   bad.slope_weight = bad.step_weight = bad.roughness_weight = 0.0;
   CHECK_THROWS_WITH_AS(bad.Validate(), doctest::Contains("weights"), std::invalid_argument);
