@@ -115,6 +115,7 @@ struct World::Impl {
     std::vector<Eigen::Vector4d> planes_W;  // n·p + d ≤ 0 inside, exact (no margin)
     Eigen::Vector3d center_W{0, 0, 0};
     double radius_m{0.0};
+    double top_z_m{-1e300};  // highest vertex: rays passing the sphere wholly above it miss
     int id{0};
     bool in_world{false};  // in the dynamics world (near the rover)
   };
@@ -341,6 +342,7 @@ void World::Impl::BuildRocks() {
       const Eigen::Vector3d p_W = X_WRk * v;
       verts.push_back(bt::ToBt(Eigen::Vector3d(p_W - mean)));
       body.radius_m = std::max(body.radius_m, (p_W - mean).norm());
+      body.top_z_m = std::max(body.top_z_m, p_W.z());
     }
     body.center_W = mean;
     std::vector<Eigen::Vector3d> hull_W;
@@ -987,6 +989,13 @@ double World::Impl::RayCast(const btVector3& o, const btVector3& d, double max_r
           const Eigen::Vector3d oc = oe - rb.center_W;
           const double b = oc.dot(de), c = oc.squaredNorm() - rb.radius_m * rb.radius_m;
           if (c > 0 && (b > 0 || b * b - c < 0)) continue;
+          {
+            // the chord through the sphere wholly above the rock's top: a miss (rocks are flatter
+            // than their spheres, and lidar rays skim the ground above most of them)
+            const double root = std::sqrt(std::max(0.0, b * b - c));
+            const double ta = std::max(0.0, -b - root), tb = std::min(best, -b + root);
+            if (oe.z() + ta * de.z() > rb.top_z_m && oe.z() + tb * de.z() > rb.top_z_m) continue;
+          }
           // exact convex polytope: clip the ray by every face plane
           double t0 = 0.0, t1 = best;
           for (const auto& pl : rb.planes_W) {
