@@ -15,6 +15,7 @@
 #include <sstream>
 #include <string>
 
+#include "tests/tools/cli_sandbox.h"
 #include "tools/dem_io.h"
 #include "tools/image_io.h"
 
@@ -25,45 +26,11 @@ namespace {
 
 const std::string kGale = std::string(ROVER_REAL_DATA_DIR) + "/gale_crater_1m_dem.tif";
 
-struct Run {
-  int exit_code;
-  std::string out;  // stdout
-  std::string err;  // stderr
-};
+using Run = rover::test::CliRun;
 
 // a fresh temp directory with its own scene cache, removed at the end of the test
-struct Sandbox {
-  fs::path dir;
-  explicit Sandbox(const std::string& name) {
-    dir = fs::temp_directory_path() /
-          ("rover_terrain_cli_" + name + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  ~Sandbox() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-  std::string operator/(const std::string& f) const { return (dir / f).string(); }
-
-  Run Rover(const std::string& args) const {
-    const std::string out = (dir / "stdout.txt").string(), err = (dir / "stderr.txt").string();
-    const std::string cmd = "ROVER_CACHE_DIR='" + (dir / "cache").string() + "' '" +
-                            std::string(ROVER_BIN) + "' " + args + " >'" + out + "' 2>'" + err +
-                            "'";
-    const int status = std::system(cmd.c_str());
-    Run r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(out), Slurp(err)};
-    fs::remove(out);
-    fs::remove(err);
-    return r;
-  }
-
-  static std::string Slurp(const std::string& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
+struct Sandbox : rover::test::CliSandbox {
+  explicit Sandbox(const std::string& name) : CliSandbox("rover_terrain_cli_", name) {}
 };
 
 // pixels within `tol` of an RGB colour
