@@ -232,9 +232,12 @@ PathCheck MapServer::CheckPath(const Path2& path_W) const {
   return check;
 }
 
+bool MapServer::PathCheckDue(double t_s) const {
+  return !last_check_s_ || t_s - *last_check_s_ >= params_.path_check_period_s - 1e-9;
+}
+
 std::optional<PathCheck> MapServer::CheckPathIfDue(double t_s, const Path2& path_W) {
-  if (last_check_s_ && t_s - *last_check_s_ < params_.path_check_period_s - 1e-9)
-    return std::nullopt;
+  if (!PathCheckDue(t_s)) return std::nullopt;
   last_check_s_ = t_s;
   const PathCheck check = CheckPath(path_W);
   if (check.collision) replan_requested_ = true;

@@ -127,6 +127,8 @@ class MapServer {
   /// CheckPath() when at least path_check_period_s has passed since the last check (the first
   /// call is always due); a collision raises the replan signal. std::nullopt when not due.
   std::optional<PathCheck> CheckPathIfDue(double t_s, const Path2& path_W);
+  /// Whether CheckPathIfDue() at t_s would check (a caller can skip preparing the path).
+  bool PathCheckDue(double t_s) const;
   bool replan_requested() const { return replan_requested_; }
   /// The planner took the signal (after replanning).
   void ClearReplanRequest() { replan_requested_ = false; }

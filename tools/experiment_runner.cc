@@ -545,8 +545,9 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
     }
     // the path check sees the path ahead, past the rover's own footprint (the driven part may
     // now border a rock seen since, and the planner lets the rover back out of an inflated band)
-    server.CheckPathIfDue(
-        t, nav::RemainingPath(navigator.path(), p_est, cfg.nav.map_server.check_radius_m));
+    if (server.PathCheckDue(t))
+      server.CheckPathIfDue(
+          t, nav::RemainingPath(navigator.path(), p_est, cfg.nav.map_server.check_radius_m));
 
     nav::ModeInput in;
     in.t_s = t;

@@ -212,6 +212,7 @@ TEST_CASE("Map server path check runs at 1 Hz and raises the replan signal on co
       rock.AddLayer("cost", 100.0f);
       server.Merge(rock, "cost", Mode::kSafe, s.t_s);
     }
+    CHECK(server.PathCheckDue(s.t_s) == s.due);
     const auto check = server.CheckPathIfDue(s.t_s, path);
     CHECK(check.has_value() == s.due);
     if (check) {
