@@ -10,6 +10,8 @@
 #include <unordered_map>
 #include <utility>
 
+#include "perception/octomap/octree_crop.h"
+
 namespace rover::perception {
 namespace {
 
@@ -187,18 +189,7 @@ nav::GridMap ObstacleMapper::Extract(const Eigen::Vector3d& p_WR) {
 
   // forget what is far behind: prune when the rover moved a quarter of the keep radius
   if ((p_WR.head<2>() - last_prune_W_).norm() > 0.25 * params_.keep_radius_m) {
-    std::vector<octomap::OcTreeKey> far;
-    for (auto it = octree.begin_leafs(), end = octree.end_leafs(); it != end; ++it) {
-      if (Eigen::Vector2d(it.getX() - p_WR.x(), it.getY() - p_WR.y()).norm() >
-          params_.keep_radius_m)
-        far.push_back(it.getKey());
-    }
-    // deleting the last leaf one by one trips OctoMap's root bookkeeping: clear instead
-    if (far.size() == octree.getNumLeafNodes()) {
-      octree.clear();
-    } else {
-      for (const auto& key : far) octree.deleteNode(key);
-    }
+    CropOctree(octree, p_WR.head<2>(), params_.keep_radius_m);
     for (auto it = tree_->z_range.begin(); it != tree_->z_range.end();) {
       const octomap::point3d c = octree.keyToCoord(Unpack(it->first));
       const bool gone =
