@@ -120,13 +120,73 @@ double PathCost(const std::vector<Eigen::Vector2i>& cells, const std::vector<flo
   return cost;
 }
 
+// the open list (see the header)
+void AStarPlanner::OpenQueue::Reset(double f0_in, double width, int num_buckets) {
+  ROVER_DEMAND(width > 0.0 && num_buckets > 0 && (num_buckets & (num_buckets - 1)) == 0);
+  if (static_cast<int>(buckets.size()) != num_buckets) buckets.resize(num_buckets);
+  for (auto& b : buckets) b.clear();
+  low.clear();
+  overflow.clear();
+  f0 = f0_in;
+  inv_width = 1.0 / width;
+  cursor = 0;
+  mask = num_buckets - 1;
+  bucketed = 0;
+}
+
+inline void AStarPlanner::OpenQueue::Push(const HeapEntry& e) {
+  // below the first bucket (rounding) counts as the lowest; +inf and NaN never come here
+  const double u = (e.f - f0) * inv_width;
+  const std::int64_t index = u <= static_cast<double>(cursor) ? cursor
+                             : u < static_cast<double>(cursor + mask + 1)
+                                 ? static_cast<std::int64_t>(u)
+                                 : cursor + mask + 1;
+  const HeapGreater greater;
+  if (index <= cursor) {
+    low.push_back(e);
+    std::push_heap(low.begin(), low.end(), greater);
+  } else if (index <= cursor + mask) {
+    buckets[index & mask].push_back(e);
+    ++bucketed;
+  } else {
+    overflow.push_back(e);
+    std::push_heap(overflow.begin(), overflow.end(), greater);
+  }
+}
+
+inline bool AStarPlanner::OpenQueue::Pop(HeapEntry* e) {
+  const HeapGreater greater;
+  // the lowest non-empty bucket becomes the heap
+  if (low.empty() && bucketed > 0) {
+    do ++cursor;
+    while (buckets[cursor & mask].empty());
+    low.swap(buckets[cursor & mask]);
+    bucketed -= low.size();
+    std::make_heap(low.begin(), low.end(), greater);
+  }
+  // every bucket lies above `low`; the overflow may hold anything from the cursor up
+  const bool from_low =
+      !low.empty() && (overflow.empty() || !greater(low.front(), overflow.front()));
+  auto& heap = from_low ? low : overflow;
+  if (heap.empty()) return false;
+  std::pop_heap(heap.begin(), heap.end(), greater);
+  *e = heap.back();
+  heap.pop_back();
+  if (!from_low && bucketed == 0 && low.empty()) {
+    // buckets all empty: restart them at the popped key so later pushes are bucketed again
+    const double u = (e->f - f0) * inv_width;
+    if (u > static_cast<double>(cursor) && u < 9.0e18) cursor = static_cast<std::int64_t>(u);
+  }
+  return true;
+}
+
 AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
                                const Eigen::Vector2d& start_W, const Eigen::Vector2d& goal_W,
                                const AStarParams& params) {
   ROVER_DEMAND(params.lethal_cost >= 1.0 && params.cost_weight >= 0.0 &&
                params.inflation_radius_m >= 0.0 && params.goal_tolerance_m >= 0.0);
   AStarResult result;
-  const int sx = map.size_x(), sy = map.size_y(), n = map.num_cells();
+  const int sx = map.size_x(), sy = map.size_y();
   const double res = map.resolution_m();
   const auto start_cell = map.CellOf(start_W);
   if (!start_cell) {
@@ -137,7 +197,7 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
   // per-cell factors, inflation included
   std::vector<float> clearance2;
   float max_factor = 1.0f;
-  const double min_factor = ComputeFactors(map, layer, params, &factor_, &clearance2, &max_factor);
+  double min_factor = ComputeFactors(map, layer, params, &factor_, &clearance2, &max_factor);
   const int start = map.Index(*start_cell);
   if (params.straddle.enabled())
     masks_ = StraddleMasks(map, layer, params.lethal_cost, params.straddle);
@@ -162,29 +222,41 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
         const int i = map.Index(c);
         if (factor_[i] < 0.0f && clearance2[i] >= c0) {
           const float f = RawFactor(cost[i], params);
-          if (f >= 0.0f) factor_[i] = f;
+          if (f < 0.0f) continue;
+          factor_[i] = f;
+          // a reopened cell may be cheaper than any other: the heuristic must know
+          min_factor = std::min(min_factor, static_cast<double>(f));
         }
       }
   }
 
-  // buffers, reused; stamps avoid clearing O(cells) arrays per plan
-  if (static_cast<int>(g_.size()) < n) {
-    g_.resize(n);
-    parent_.resize(n);
-    stamp_.assign(n, 0);
-    closed_.assign(n, 0);
-    terminal_.assign(n, -1.0f);
-    generation_ = 0;
+  // padded copies (a blocked border spares the bounds checks); stamps avoid clearing the
+  // O(cells) node array per plan
+  const int w = sx + 2, np = w * (sy + 2);
+  const auto pad = [w](int i, int row) { return i + w + 1 + 2 * row; };  // row = i / sx
+  if (static_cast<int>(nodes_.size()) < np) {
+    nodes_.assign(np, Node{0.0, -1, 0});
+    terminal_.assign(np, -1.0f);
+    open_gen_ = 0;
   }
-  if (++generation_ == 0) {
-    std::fill(stamp_.begin(), stamp_.end(), 0);
-    generation_ = 1;
+  if (open_gen_ >= std::numeric_limits<std::uint32_t>::max() - 2) {
+    for (auto& node : nodes_) node.stamp = 0;
+    open_gen_ = 0;
   }
-  // closed_ is a byte per cell, reset when the cell is first touched in this generation
-  const std::uint32_t gen = generation_;
+  open_gen_ += 2;
+  const std::uint32_t open_gen = open_gen_, closed_gen = open_gen_ + 1;
+  pad_factor_.assign(np, -1.0f);
+  for (int iy = 0; iy < sy; ++iy)
+    std::copy_n(factor_.begin() + iy * sx, sx, pad_factor_.begin() + pad(iy * sx, iy));
+  if (straddle) {
+    pad_masks_.assign(np, 0);
+    for (int iy = 0; iy < sy; ++iy)
+      std::copy_n(masks_.begin() + iy * sx, sx, pad_masks_.begin() + pad(iy * sx, iy));
+  }
+  const auto padded = [&](int i) { return pad(i, i / sx); };
 
   // the goal set and its terminal costs
-  std::vector<int> goal_cells;
+  std::vector<int> goal_cells;  // padded indices
   const auto goal_cell_in_map = map.CellOf(goal_W);
   Eigen::Vector2d goal_ref_W = goal_W;  // what the heuristic aims at
   if (goal_cell_in_map) {
@@ -198,18 +270,18 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
         if ((dx != 0 || dy != 0) && (map.CenterOf(c) - goal_ref_W).norm() > tol) continue;
         const int i = map.Index(c);
         if (factor_[i] < 0.0f) continue;
-        terminal_[i] = 0.0f;
-        goal_cells.push_back(i);
+        terminal_[padded(i)] = 0.0f;
+        goal_cells.push_back(padded(i));
       }
   } else {
     result.goal_projected = true;
     const auto add_border = [&](int ix, int iy) {
-      const int i = map.Index(ix, iy);
-      if (factor_[i] < 0.0f || terminal_[i] >= 0.0f) return;
+      const int i = map.Index(ix, iy), pi = padded(i);
+      if (factor_[i] < 0.0f || terminal_[pi] >= 0.0f) return;
       // the remainder priced pessimistically: the border facing the goal wins unless reaching it
       // costs more than the detour saves (admissible: the heuristic uses the smallest factor)
-      terminal_[i] = static_cast<float>(max_factor * (map.CenterOf({ix, iy}) - goal_W).norm());
-      goal_cells.push_back(i);
+      terminal_[pi] = static_cast<float>(max_factor * (map.CenterOf({ix, iy}) - goal_W).norm());
+      goal_cells.push_back(pi);
     };
     for (int ix = 0; ix < sx; ++ix) {
       add_border(ix, 0);
@@ -228,86 +300,95 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
     return result;
   }
 
-  // admissible, consistent heuristic (see the header)
+  // admissible, consistent heuristic (see the header), of padded cell coordinates
   const Eigen::Vector2i goal_ref_cell = goal_cell_in_map.value_or(Eigen::Vector2i(0, 0));
+  const int gx = goal_ref_cell.x() + 1, gy = goal_ref_cell.y() + 1;
   const double tol_slack = kOctileOverEuclid * params.goal_tolerance_m;
   const bool projected = result.goal_projected;
   // rounding must never push the heuristic above the true remainder (exact optimality)
   constexpr double kHeuristicShrink = 1.0 - 1e-12;
-  const auto heuristic = [&](int i) -> double {
-    const int ix = i % sx, iy = i / sx;
+  const double h_scale = kHeuristicShrink * min_factor;
+  const double ox = map.origin_W().x() - goal_W.x(), oy = map.origin_W().y() - goal_W.y();
+  const auto heuristic = [&](int px, int py) -> double {
     if (projected) {
-      const double ex = map.origin_W().x() + (ix + 0.5) * res - goal_W.x();
-      const double ey = map.origin_W().y() + (iy + 0.5) * res - goal_W.y();
-      return kHeuristicShrink * min_factor * std::sqrt(ex * ex + ey * ey);
+      const double ex = ox + (px - 0.5) * res, ey = oy + (py - 0.5) * res;
+      return h_scale * std::sqrt(ex * ex + ey * ey);
     }
-    const int ax = std::abs(ix - goal_ref_cell.x()), ay = std::abs(iy - goal_ref_cell.y());
+    const int ax = std::abs(px - gx), ay = std::abs(py - gy);
     const double octile = res * (std::max(ax, ay) + (kSqrt2 - 1.0) * std::min(ax, ay));
-    return kHeuristicShrink * min_factor * std::max(0.0, octile - tol_slack);
+    return h_scale * std::max(0.0, octile - tol_slack);
   };
 
-  // search; the virtual node (index n) joins every goal cell at its terminal cost
-  const int kVirtual = n;
+  // the open list's buckets: a hundredth of the cheapest step wide (a few entries each),
+  // spanning two dearest steps
+  const double width = 0.01 * res * min_factor;
+  const double span = 2.0 * kSqrt2 * res * max_factor;
+  int num_buckets = 8;
+  while (num_buckets < 4096 && num_buckets < span / width + 2.0) num_buckets *= 2;
+  const int pstart = padded(start);
+  const double h_start = heuristic(pstart % w, pstart / w);
+  open_.Reset(h_start, width, num_buckets);
+
+  // search; the virtual node (index np) joins every goal cell at its terminal cost
+  const int kVirtual = np;
   double g_virtual = std::numeric_limits<double>::infinity();
   int parent_virtual = -1;
-  heap_.clear();
-  g_[start] = 0.0;
-  parent_[start] = -1;
-  stamp_[start] = gen;
-  closed_[start] = 0;
-  heap_.push_back({heuristic(start), 0.0f, start});
-  const HeapGreater greater;
+  nodes_[pstart] = {0.0, -1, open_gen};
+  open_.Push({h_start, static_cast<float>(h_start), pstart});
+  // neighbours: 4 orthogonal, then 4 diagonal whose two orthogonal cells are kOrthoA/B
   static constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
   static constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  static constexpr int kOrthoA[8] = {0, 1, 2, 3, 0, 0, 1, 1};
+  static constexpr int kOrthoB[8] = {0, 1, 2, 3, 2, 3, 2, 3};
   static constexpr int kBin[8] = {0, 0, 4, 4, 2, 6, 6, 2};  // StraddleHeadingBin of (kDx, kDy)
+  int offset[8];
+  for (int k = 0; k < 8; ++k) offset[k] = kDy[k] * w + kDx[k];
+  const double step_len[2] = {res, res * kSqrt2};
+  const float* pf = pad_factor_.data();
+  const std::uint8_t* pm = pad_masks_.data();
+  Node* nodes = nodes_.data();
   bool reached = false;
-  while (!heap_.empty()) {
-    std::pop_heap(heap_.begin(), heap_.end(), greater);
-    const HeapEntry e = heap_.back();
-    heap_.pop_back();
+  HeapEntry e;
+  while (open_.Pop(&e)) {
     if (e.index == kVirtual) {
       reached = true;
       break;
     }
     const int i = e.index;
-    if (closed_[i]) continue;
-    closed_[i] = 1;
+    Node& ni = nodes[i];
+    if (ni.stamp == closed_gen) continue;  // a stale entry: i was reached cheaper since
+    ni.stamp = closed_gen;
     ++result.expansions;
     if (params.max_expansions > 0 && result.expansions > params.max_expansions) break;
-    const double gi = g_[i];
+    const double gi = ni.g;
     if (terminal_[i] >= 0.0f) {
       const double gv = gi + terminal_[i];
       if (gv < g_virtual) {
         g_virtual = gv;
         parent_virtual = i;
-        heap_.push_back({gv, 0.0f, kVirtual});
-        std::push_heap(heap_.begin(), heap_.end(), greater);
+        open_.Push({gv, 0.0f, kVirtual});
       }
     }
-    const int ix = i % sx, iy = i / sx;
+    const int py = i / w, px = i - py * w;
+    float fn[8];
+    for (int k = 0; k < 8; ++k) fn[k] = pf[i + offset[k]];
+    const unsigned mask_i = straddle && i != pstart ? pm[i] : 0u;
     for (int k = 0; k < 8; ++k) {
-      const int nx = ix + kDx[k], ny = iy + kDy[k];
-      if (nx < 0 || ny < 0 || nx >= sx || ny >= sy) continue;
-      const int j = ny * sx + nx;
-      const float fj = factor_[j];
+      const float fj = fn[k];
       if (fj < 0.0f) continue;
-      if (k >= 4 && (factor_[iy * sx + nx] < 0.0f || factor_[ny * sx + ix] < 0.0f)) continue;
-      if (straddle) {
-        const unsigned bit = 1u << kBin[k];
-        if ((masks_[j] & bit) || (i != start && (masks_[i] & bit))) continue;
-      }
-      const double ng = gi + (k >= 4 ? res * kSqrt2 : res) * fj;
-      if (stamp_[j] != gen) {
-        stamp_[j] = gen;
-        closed_[j] = 0;
-      } else if (closed_[j] || ng >= g_[j]) {
+      if (k >= 4 && (fn[kOrthoA[k]] < 0.0f || fn[kOrthoB[k]] < 0.0f)) continue;
+      const int j = i + offset[k];
+      if (straddle && ((mask_i | pm[j]) & (1u << kBin[k]))) continue;
+      const double ng = gi + step_len[k >= 4] * fj;
+      Node& nj = nodes[j];
+      if (nj.stamp == open_gen) {
+        if (ng >= nj.g) continue;
+      } else if (nj.stamp == closed_gen) {
         continue;
       }
-      g_[j] = ng;
-      parent_[j] = i;
-      const double h = heuristic(j);
-      heap_.push_back({ng + h, static_cast<float>(h), j});
-      std::push_heap(heap_.begin(), heap_.end(), greater);
+      nj = {ng, i, open_gen};
+      const double h = heuristic(px + kDx[k], py + kDy[k]);
+      open_.Push({ng + h, static_cast<float>(h), j});
     }
   }
   clear_terminals();
@@ -317,11 +398,12 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
   }
 
   // walk the parents back from the chosen goal cell
-  for (int i = parent_virtual; i >= 0; i = parent_[i]) result.cells.push_back(map.CellOfIndex(i));
+  for (int i = parent_virtual; i >= 0; i = nodes[i].parent)
+    result.cells.emplace_back(i % w - 1, i / w - 1);
   std::reverse(result.cells.begin(), result.cells.end());
   result.status = PlanStatus::kFound;
   result.goal_cell = result.cells.back();
-  result.cost = g_[parent_virtual];
+  result.cost = nodes[parent_virtual].g;
   result.path_W.reserve(result.cells.size() + 1);
   result.path_W.push_back(start_W);
   for (std::size_t k = 1; k + 1 < result.cells.size(); ++k)

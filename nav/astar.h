@@ -11,7 +11,8 @@
 ///
 /// The heuristic is the octile distance to the goal cell times the smallest factor on the grid
 /// (Euclidean distance when the goal is off the map): admissible and consistent, so the cost
-/// found equals Dijkstra's. Flat arrays, a binary heap and buffers reused between calls.
+/// found equals Dijkstra's. Flat arrays padded with a blocked border, a bucketed open list that
+/// pops in exact heap order, and buffers reused between calls.
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
@@ -139,18 +140,44 @@ class AStarPlanner {
  private:
   struct HeapEntry {
     double f;
-    float h;
+    float h;  ///< ties on f go to the smaller h (the entry nearer the goal)
     int index;
+  };
+  /// Per padded cell: g, parent (padded index) and a stamp: == open_gen_ seen in this search,
+  /// == open_gen_ + 1 closed, else untouched (g and parent stale).
+  struct Node {
+    double g;
+    int parent;
+    std::uint32_t stamp;
+  };
+  /// The open list: a monotone bucket queue (Dial's buckets, width `width` in f) whose lowest
+  /// bucket is a binary heap, so entries leave in exact (f, h) order as from one binary heap,
+  /// at the price of a heap of a few entries. A* with a consistent heuristic pushes f at least
+  /// the last popped f (rounding aside: such entries join the lowest bucket), and at most two
+  /// largest steps above it; entries beyond the buckets' span wait in an overflow heap that
+  /// every pop consults, so the order stays exact for any key.
+  struct OpenQueue {
+    void Reset(double f0, double width, int num_buckets);
+    void Push(const HeapEntry& e);
+    bool Pop(HeapEntry* e);  ///< false when empty
+
+    std::vector<std::vector<HeapEntry>> buckets;  ///< ring, slot = bucket index & mask
+    std::vector<HeapEntry> low;                   ///< the current bucket, a heap
+    std::vector<HeapEntry> overflow;              ///< a heap
+    double f0{0.0}, inv_width{1.0};
+    std::int64_t cursor{0};  ///< bucket index of `low`
+    std::int64_t mask{0};
+    std::size_t bucketed{0};  ///< entries in `buckets`
   };
   std::vector<float> factor_;
   std::vector<std::uint8_t> masks_;
-  std::vector<double> g_;
-  std::vector<int> parent_;
-  std::vector<std::uint32_t> stamp_;  ///< g_/parent_ valid iff stamp_ == generation_
-  std::vector<std::uint8_t> closed_;  ///< 1 = closed in the current generation (with stamp)
-  std::vector<float> terminal_;       ///< goal-set terminal cost; < 0 not a goal cell
-  std::vector<HeapEntry> heap_;
-  std::uint32_t generation_{0};
+  // the search works on a copy padded with a border of blocked cells (no bounds checks)
+  std::vector<float> pad_factor_;
+  std::vector<std::uint8_t> pad_masks_;
+  std::vector<Node> nodes_;
+  std::vector<float> terminal_;  ///< padded; goal-set terminal cost, < 0 not a goal cell
+  OpenQueue open_;
+  std::uint32_t open_gen_{0};
 };
 
 /// One-shot convenience over AStarPlanner.

@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <queue>
 #include <random>
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "nav/distance_transform.h"
+#include "nav/straddle.h"
 
 namespace {
 
@@ -24,9 +26,11 @@ using rover::nav::UnknownPolicy;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // an independent reference: Dijkstra from the start over the same step costs, written from the
-// header's definition (not from the A* code): returns the cost to every cell
+// header's definition (not from the A* code): returns the cost to every cell. With straddle
+// masks, a step needs the tracks along it clear at both ends, the start exempt.
 std::vector<double> Dijkstra(const GridMap& map, const std::vector<float>& factors,
-                             const Eigen::Vector2i& start) {
+                             const Eigen::Vector2i& start,
+                             const std::vector<std::uint8_t>& masks = {}) {
   const int sx = map.size_x(), sy = map.size_y();
   std::vector<double> dist(map.num_cells(), kInf);
   using Item = std::pair<double, int>;
@@ -49,6 +53,10 @@ std::vector<double> Dijkstra(const GridMap& map, const std::vector<float>& facto
         if (factors[j] < 0) continue;
         if (dx != 0 && dy != 0 && (factors[iy * sx + nx] < 0 || factors[ny * sx + ix] < 0))
           continue;
+        if (!masks.empty()) {
+          const unsigned bit = 1u << rover::nav::StraddleHeadingBin(dx, dy);
+          if ((masks[j] & bit) || (i != s && (masks[i] & bit))) continue;
+        }
         const double len = map.resolution_m() * ((dx != 0 && dy != 0) ? std::sqrt(2.0) : 1.0);
         const double nd = d + len * factors[j];
         if (nd < dist[j]) {
@@ -135,6 +143,136 @@ TEST_CASE("A* cost equals Dijkstra's on hundreds of random grids, for every cost
   // the generator produces both outcomes, so both branches above were exercised
   CHECK(found > 150);
   CHECK(not_found > 5);
+}
+
+TEST_CASE(
+    "A* cost equals Dijkstra's with inflation bands, straddling, start escape and projection") {
+  // the features the plain property test leaves off, each on in part of the trials, against the
+  // reference on the planner's own factors and masks (the start escape reopens cells)
+  std::mt19937_64 rng(11);
+  std::uniform_int_distribution<int> size(4, 40);
+  int found = 0, not_found = 0, straddled = 0, banded = 0, escaped = 0, projected = 0;
+  AStarPlanner planner;  // reused across trials, as the modes reuse it
+  for (int trial = 0; trial < 400; ++trial) {
+    const int sx = size(rng), sy = size(rng);
+    const double res = trial % 2 ? 0.5 : 0.1;
+    GridMap map = RandomGrid(rng, sx, sy, res);
+    // every sixth grid is dear except next to obstacles: the start escape then reopens the
+    // cheapest cells of the grid, which the heuristic must allow for
+    const bool cheap_near_rocks = trial % 6 == 5;
+    if (cheap_near_rocks) {
+      const GridMap orig = map;
+      for (int iy = 0; iy < sy; ++iy)
+        for (int ix = 0; ix < sx; ++ix) {
+          float& c = map.at("cost", {ix, iy});
+          if (c >= 100.0f || c < 0.0f) continue;
+          bool near = false;
+          for (int dy = -2; dy <= 2; ++dy)
+            for (int dx = -2; dx <= 2; ++dx) {
+              const Eigen::Vector2i q(ix + dx, iy + dy);
+              near = near || (orig.InBounds(q) && orig.at("cost", q) >= 100.0f);
+            }
+          c = near ? 0.0f : 90.0f;
+        }
+    }
+    AStarParams p;
+    p.cost_model = trial % 3 == 0 ? CostModel::kBinary : CostModel::kCostWeighted;
+    p.cost_weight = (trial % 5) * 1.5;
+    p.unknown_policy = static_cast<UnknownPolicy>(trial % 3);
+    p.inflation_radius_m = trial % 4 != 0 ? res * (0.6 + 0.2 * (trial % 5)) : 0.0;
+    if (trial % 4 == 1 || trial % 4 == 2) {
+      p.inflation_band_m = res * (1 + trial % 4);
+      p.inflation_band_weight = 0.5 + (trial % 7);
+    }
+    p.escape_inflation_at_start = trial % 3 != 2;
+    if (trial % 5 >= 2) {
+      p.straddle.obstacle_cost = trial % 2 ? 85.0 : 93.0;
+      p.straddle.track_m = res * (3 + trial % 3);
+      p.straddle.wheel_width_m = res * 0.8;
+      p.straddle.length_m = res * (2 + trial % 4);
+      p.straddle.margin_m = 0.0;
+    }
+    p.Validate();
+    std::uniform_int_distribution<int> ux(0, sx - 1), uy(0, sy - 1);
+    Eigen::Vector2i s(ux(rng), uy(rng));
+    const Eigen::Vector2i g(ux(rng), uy(rng));
+    // on those grids, start beside an obstacle (in its inflation), where the escape applies
+    for (int k = 0; k < 50 && cheap_near_rocks; ++k) {
+      const Eigen::Vector2i q(ux(rng), uy(rng));
+      if (map.at("cost", q) == 0.0f) {
+        s = q;
+        break;
+      }
+    }
+    // every fourth goal lies off the map, beyond its east or north side
+    const bool off_map = trial % 4 == 3;
+    const Eigen::Vector2d goal_W =
+        off_map ? Eigen::Vector2d(map.CenterOf(g) + (trial % 8 == 3 ? Eigen::Vector2d(sx * res, 0)
+                                                                    : Eigen::Vector2d(0, sy * res)))
+                : map.CenterOf(g);
+    const Eigen::Vector2d start_W = map.CenterOf(s) + Eigen::Vector2d(0.1, -0.2) * res;
+    const auto r = planner.Plan(map, "cost", start_W, goal_W, p);
+    if (r.status == PlanStatus::kStartBlocked) continue;
+    REQUIRE(r.status != PlanStatus::kStartOffMap);
+    const std::vector<float> factors = planner.factors();
+    const std::vector<std::uint8_t> masks = planner.straddle_masks();
+    const std::vector<float> plain = rover::nav::StepFactors(map, "cost", p);
+    if (!p.escape_inflation_at_start) CHECK(factors == plain);
+    if (factors != plain) ++escaped;
+    CHECK(masks.empty() == !p.straddle.enabled());
+    const auto dist = Dijkstra(map, factors, s, masks);
+    // the goal set: the goal cell, or every passable border cell priced at the largest factor
+    float max_factor = 1.0f;
+    for (float f : factors) max_factor = std::max(max_factor, f);
+    double best = kInf;
+    bool any_goal_free = false;
+    for (int iy = 0; iy < sy; ++iy)
+      for (int ix = 0; ix < sx; ++ix) {
+        const int i = map.Index(ix, iy);
+        const bool border = ix == 0 || iy == 0 || ix == sx - 1 || iy == sy - 1;
+        if (factors[i] < 0 || (off_map ? !border : Eigen::Vector2i(ix, iy) != g)) continue;
+        any_goal_free = true;
+        const double rest = off_map ? max_factor * (map.CenterOf({ix, iy}) - goal_W).norm() : 0;
+        best = std::min(best, dist[i] + rest);
+      }
+    INFO("trial " << trial << " size " << sx << "x" << sy);
+    if (!any_goal_free) {
+      CHECK(r.status == PlanStatus::kGoalBlocked);
+    } else if (best == kInf) {
+      CHECK(r.status == PlanStatus::kNoPath);
+      ++not_found;
+    } else {
+      REQUIRE(r.status == PlanStatus::kFound);
+      ++found;
+      CHECK(r.goal_projected == off_map);
+      const int gi = map.Index(r.goal_cell);
+      const double rest = off_map ? max_factor * (map.CenterOf(r.goal_cell) - goal_W).norm() : 0.0;
+      // the border's remainder is held in single precision
+      CHECK(r.cost + rest == doctest::Approx(best).epsilon(off_map ? 1e-6 : 1e-9));
+      CHECK(r.cost == doctest::Approx(dist[gi]).epsilon(1e-9));
+      CHECK(rover::nav::PathCost(r.cells, factors, sx, res) ==
+            doctest::Approx(r.cost).epsilon(1e-12));
+      // every step keeps the tracks clear (the start exempt)
+      for (std::size_t k = 1; k < r.cells.size() && !masks.empty(); ++k) {
+        const Eigen::Vector2i d = r.cells[k] - r.cells[k - 1];
+        const unsigned bit = 1u << rover::nav::StraddleHeadingBin(d.x(), d.y());
+        CHECK((masks[map.Index(r.cells[k])] & bit) == 0);
+        if (k > 1) CHECK((masks[map.Index(r.cells[k - 1])] & bit) == 0);
+      }
+      if (p.straddle.enabled()) ++straddled;
+      if (p.inflation_band_m > 0) ++banded;
+      if (off_map) ++projected;
+    }
+  }
+  MESSAGE("found " << found << ", no path " << not_found << "; of the found: straddling "
+                   << straddled << ", banded " << banded << ", projected " << projected
+                   << "; start escapes " << escaped);
+  CHECK(found > 100);
+  CHECK(not_found > 5);
+  CHECK(straddled > 15);
+  CHECK(banded > 20);
+  CHECK(escaped > 5);
+  CHECK(projected > 20);
 }
 
 TEST_CASE("A* finds the straight octile path on an empty grid") {
@@ -287,6 +425,39 @@ TEST_CASE("A* lets a start inside the inflated band back away without cutting cl
   p.escape_inflation_at_start = false;
   CHECK(rover::nav::PlanAStar(map, "cost", start, {5.5, 3.05}, p).status ==
         PlanStatus::kStartBlocked);
+}
+
+TEST_CASE("A* stays optimal when the start escape reopens the cheapest cells of the grid") {
+  // rocks (#) whose inflation covers nearly everything; only the dear cells (o) lie outside it,
+  // so the reopened cells near the start are cheaper than any other passable cell and the
+  // heuristic's smallest factor must count them (a found regression: cost 7.83 instead of 7)
+  const char* rows[] = {
+      "ooo.....#.",  // y = 8
+      "o.........",  //
+      "..........",  //
+      "..........",  //
+      "..........",  // y = 4: the start at x = 4
+      "..........",  //
+      "...#.#....",  //
+      "..........",  //
+      "....#.#...",  // y = 0
+  };
+  GridMap map({0, 0}, 1.0, 10, 9);
+  map.AddLayer("cost", 0.0f);
+  for (int iy = 0; iy < 9; ++iy)
+    for (int ix = 0; ix < 10; ++ix) {
+      const char c = rows[8 - iy][ix];
+      map.at("cost", {ix, iy}) = c == '#' ? 100.0f : c == 'o' ? 90.0f : 0.0f;
+    }
+  AStarParams p;
+  p.cost_weight = 2.25;
+  p.inflation_radius_m = 5.45;
+  AStarPlanner planner;
+  const auto r = planner.Plan(map, "cost", map.CenterOf({4, 4}), map.CenterOf({9, 6}), p);
+  REQUIRE(r.status == PlanStatus::kFound);
+  const auto dist = Dijkstra(map, planner.factors(), {4, 4});
+  CHECK(planner.factors() != rover::nav::StepFactors(map, "cost", p));  // the escape reopened
+  CHECK(r.cost == doctest::Approx(dist[map.Index(9, 6)]).epsilon(1e-12));
 }
 
 TEST_CASE("The distance transform equals brute force on a random binary grid") {
