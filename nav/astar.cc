@@ -1,6 +1,7 @@
 #include "nav/astar.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -239,12 +240,11 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
     terminal_.assign(np, -1.0f);
     open_gen_ = 0;
   }
-  if (open_gen_ >= std::numeric_limits<std::uint32_t>::max() - 2) {
+  if (++open_gen_ == 0) {
     for (auto& node : nodes_) node.stamp = 0;
-    open_gen_ = 0;
+    open_gen_ = 1;
   }
-  open_gen_ += 2;
-  const std::uint32_t open_gen = open_gen_, closed_gen = open_gen_ + 1;
+  const std::uint32_t open_gen = open_gen_;
   pad_factor_.assign(np, -1.0f);
   for (int iy = 0; iy < sy; ++iy)
     std::copy_n(factor_.begin() + iy * sx, sx, pad_factor_.begin() + pad(iy * sx, iy));
@@ -332,14 +332,14 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
   // search; the virtual node (index np) joins every goal cell at its terminal cost
   const int kVirtual = np;
   double g_virtual = std::numeric_limits<double>::infinity();
+  double g_goal = 0.0;  // g of the goal cell behind g_virtual
   int parent_virtual = -1;
+  constexpr double kClosed = -std::numeric_limits<double>::infinity();
   nodes_[pstart] = {0.0, -1, open_gen};
   open_.Push({h_start, static_cast<float>(h_start), pstart});
-  // neighbours: 4 orthogonal, then 4 diagonal whose two orthogonal cells are kOrthoA/B
+  // neighbours: east, west, north, south, then NE, SE, NW, SW
   static constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
   static constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
-  static constexpr int kOrthoA[8] = {0, 1, 2, 3, 0, 0, 1, 1};
-  static constexpr int kOrthoB[8] = {0, 1, 2, 3, 2, 3, 2, 3};
   static constexpr int kBin[8] = {0, 0, 4, 4, 2, 6, 6, 2};  // StraddleHeadingBin of (kDx, kDy)
   int offset[8];
   for (int k = 0; k < 8; ++k) offset[k] = kDy[k] * w + kDx[k];
@@ -356,37 +356,49 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
     }
     const int i = e.index;
     Node& ni = nodes[i];
-    if (ni.stamp == closed_gen) continue;  // a stale entry: i was reached cheaper since
-    ni.stamp = closed_gen;
+    const double gi = ni.g;
+    if (gi == kClosed) continue;  // a stale entry: i was reached cheaper since
+    ni.g = kClosed;
     ++result.expansions;
     if (params.max_expansions > 0 && result.expansions > params.max_expansions) break;
-    const double gi = ni.g;
     if (terminal_[i] >= 0.0f) {
       const double gv = gi + terminal_[i];
       if (gv < g_virtual) {
         g_virtual = gv;
+        g_goal = gi;
         parent_virtual = i;
         open_.Push({gv, 0.0f, kVirtual});
       }
     }
     const int py = i / w, px = i - py * w;
+    // the passable moves as bits; a diagonal also needs both orthogonal cells it passes
     float fn[8];
-    for (int k = 0; k < 8; ++k) fn[k] = pf[i + offset[k]];
-    const unsigned mask_i = straddle && i != pstart ? pm[i] : 0u;
+    unsigned moves = 0;
     for (int k = 0; k < 8; ++k) {
-      const float fj = fn[k];
-      if (fj < 0.0f) continue;
-      if (k >= 4 && (fn[kOrthoA[k]] < 0.0f || fn[kOrthoB[k]] < 0.0f)) continue;
+      fn[k] = pf[i + offset[k]];
+      moves |= static_cast<unsigned>(fn[k] >= 0.0f) << k;
+    }
+    const unsigned e0 = moves & 1u, w0 = (moves >> 1) & 1u, n0 = (moves >> 2) & 1u,
+                   s0 = (moves >> 3) & 1u;
+    moves &= 0x0Fu | (e0 & n0) << 4 | (e0 & s0) << 5 | (w0 & n0) << 6 | (w0 & s0) << 7;
+    if (straddle) {
+      const unsigned mask_i = i != pstart ? pm[i] : 0u;
+      for (int k = 0; k < 8; ++k)
+        if ((mask_i | pm[i + offset[k]]) & (1u << kBin[k])) moves &= ~(1u << k);
+    }
+    for (; moves != 0; moves &= moves - 1) {
+      const int k = std::countr_zero(moves);
       const int j = i + offset[k];
-      if (straddle && ((mask_i | pm[j]) & (1u << kBin[k]))) continue;
-      const double ng = gi + step_len[k >= 4] * fj;
+      const double ng = gi + step_len[k >= 4] * fn[k];
       Node& nj = nodes[j];
+      // closed cells hold kClosed, below any ng
       if (nj.stamp == open_gen) {
-        if (ng >= nj.g) continue;
-      } else if (nj.stamp == closed_gen) {
-        continue;
+        if (!(ng < nj.g)) continue;
+      } else {
+        nj.stamp = open_gen;
       }
-      nj = {ng, i, open_gen};
+      nj.g = ng;
+      nj.parent = i;
       const double h = heuristic(px + kDx[k], py + kDy[k]);
       open_.Push({ng + h, static_cast<float>(h), j});
     }
@@ -403,7 +415,7 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
   std::reverse(result.cells.begin(), result.cells.end());
   result.status = PlanStatus::kFound;
   result.goal_cell = result.cells.back();
-  result.cost = nodes[parent_virtual].g;
+  result.cost = g_goal;
   result.path_W.reserve(result.cells.size() + 1);
   result.path_W.push_back(start_W);
   for (std::size_t k = 1; k + 1 < result.cells.size(); ++k)

@@ -143,8 +143,8 @@ class AStarPlanner {
     float h;  ///< ties on f go to the smaller h (the entry nearer the goal)
     int index;
   };
-  /// Per padded cell: g, parent (padded index) and a stamp: == open_gen_ seen in this search,
-  /// == open_gen_ + 1 closed, else untouched (g and parent stale).
+  /// Per padded cell: g (−inf once closed), parent (padded index) and a stamp: == open_gen_
+  /// when reached in this search, else untouched (g and parent stale).
   struct Node {
     double g;
     int parent;
