@@ -43,34 +43,49 @@ double ComputeFactors(const GridMap& map, const std::string& layer, const AStarP
   const auto& cost = map.layer(layer);
   const int n = map.num_cells();
   factor->resize(n);
-  for (int i = 0; i < n; ++i) (*factor)[i] = RawFactor(cost[i], p);
+  float* f = factor->data();
+  // RawFactor() per cell, its branches hoisted so the loop vectorises (same values)
+  const double lethal = p.lethal_cost, weight = p.cost_weight;
+  const bool binary = p.cost_model == CostModel::kBinary;
+  const double unknown_as = p.unknown_policy == UnknownPolicy::kLethal
+                                ? std::numeric_limits<double>::infinity()
+                            : p.unknown_policy == UnknownPolicy::kFree
+                                ? 0.0
+                                : static_cast<double>(static_cast<float>(p.unknown_cost));
+  for (int i = 0; i < n; ++i) {
+    const float c = cost[i];
+    const double v = c >= 0.0f ? static_cast<double>(c) : unknown_as;  // NaN is unknown too
+    const float raw = binary ? 1.0f : static_cast<float>(1.0 + weight * v / 100.0);
+    f[i] = v >= lethal ? -1.0f : raw;
+  }
   clearance2->clear();
   if (p.inflation_radius_m > 0.0) {
     std::vector<bool> source(n);
     for (int i = 0; i < n; ++i) source[i] = IsLethalSource(cost[i], p);
     *clearance2 = SquaredDistanceTransform(source, map.size_x(), map.size_y());
+    const float* clear2 = clearance2->data();
     const double r_cells = p.inflation_radius_m / map.resolution_m();
     const float r2 = static_cast<float>(r_cells * r_cells);
-    for (int i = 0; i < n; ++i)
-      if ((*clearance2)[i] <= r2) (*factor)[i] = -1.0f;
-    if (p.inflation_band_m > 0.0 && p.inflation_band_weight > 0.0) {
-      const double band_cells = p.inflation_band_m / map.resolution_m();
-      const float outer2 = static_cast<float>((r_cells + band_cells) * (r_cells + band_cells));
-      for (int i = 0; i < n; ++i) {
-        const float c2 = (*clearance2)[i];
-        if ((*factor)[i] < 0.0f || c2 > outer2) continue;
+    const bool band = p.inflation_band_m > 0.0 && p.inflation_band_weight > 0.0;
+    const double band_cells = p.inflation_band_m / map.resolution_m();
+    const float outer2 = static_cast<float>((r_cells + band_cells) * (r_cells + band_cells));
+    for (int i = 0; i < n; ++i) {
+      const float c2 = clear2[i];
+      if (c2 <= r2) {
+        f[i] = -1.0f;
+      } else if (band && f[i] >= 0.0f && c2 <= outer2) {
         const double u = 1.0 - (std::sqrt(static_cast<double>(c2)) - r_cells) / band_cells;
-        (*factor)[i] *= static_cast<float>(1.0 + p.inflation_band_weight * std::clamp(u, 0.0, 1.0));
+        f[i] *= static_cast<float>(1.0 + p.inflation_band_weight * std::clamp(u, 0.0, 1.0));
       }
     }
   }
-  float min_factor = std::numeric_limits<float>::infinity();
+  constexpr float kInfF = std::numeric_limits<float>::infinity();
+  float min_factor = kInfF;
   float max_factor = 1.0f;
-  for (int i = 0; i < n; ++i)
-    if ((*factor)[i] >= 0.0f) {
-      min_factor = std::min(min_factor, (*factor)[i]);
-      max_factor = std::max(max_factor, (*factor)[i]);
-    }
+  for (int i = 0; i < n; ++i) {
+    min_factor = std::min(min_factor, f[i] >= 0.0f ? f[i] : kInfF);
+    max_factor = std::max(max_factor, f[i]);
+  }
   if (max_factor_out) *max_factor_out = max_factor;
   return std::isfinite(min_factor) ? min_factor : 1.0;
 }
