@@ -17,6 +17,7 @@ void GridModeParams::Validate() const {
   CheckRange("retry_period_s", retry_period_s, 0.0, 60.0);
   CheckRange("horizon_replan_m", horizon_replan_m, 0.0, 100.0);
   CheckRange("stop_distance_m", stop_distance_m, 0.0, 50.0);
+  ValidateNested("motion_check", motion_check);
 }
 
 GridModeParams SafeModeDefaults() {
@@ -62,10 +63,7 @@ GridMode::PathState GridMode::CheckOnMap(const GridMap& map, const Eigen::Vector
   if (path_.empty()) return s;
   // blocked means: a passable cell for this mode's planner no longer is (inflation included)
   const std::vector<float> factors = StepFactors(map, "cost", params_.astar);
-  const std::vector<std::uint8_t> masks =
-      params_.astar.straddle.enabled()
-          ? StraddleMasks(map, "cost", params_.astar.lethal_cost, params_.astar.straddle)
-          : std::vector<std::uint8_t>{};
+  const std::vector<std::uint8_t>& masks = masks_;
   const auto& cost = map.layer("cost");
   const PathProjection here = ProjectOntoPath(path_, p_W);
   double arc = 0.0;
@@ -116,7 +114,13 @@ ModeOutput GridMode::Step(const ModeInput& in) {
   ModeOutput out;
   const Eigen::Vector2d p = in.X_WR.translation();
   // the path is checked against each new map (the check costs a pass over the window)
-  if (in.local_map && in.local_map_updated) state_ = CheckOnMap(*in.local_map, p);
+  if (in.local_map && in.local_map_updated) {
+    masks_ = params_.astar.straddle.enabled()
+                 ? StraddleMasks(*in.local_map, "cost", params_.astar.lethal_cost,
+                                 params_.astar.straddle)
+                 : std::vector<std::uint8_t>{};
+    state_ = CheckOnMap(*in.local_map, p);
+  }
   PathState& state = state_;
   out.replan_reason = Trigger(in, state);
 
@@ -158,12 +162,43 @@ ModeOutput GridMode::Step(const ModeInput& in) {
   out.cross_track_m = pursuit.cross_track_m;
   out.cmd = pursuit.cmd;
   out.status = ModeStatus::kFollowing;
+  if (!pursuit.goal_reached) {
+    const SafeChoice safe = SafeCommand(in, pursuit, pp);
+    out.motion_blocked_at_W = safe.blocked_at_W;
+    out.motion_fallback = safe.fallback;
+    out.cmd = *safe.cmd;
+  }
   if (pursuit.goal_reached) {
     // the end of a border-projected path is not the waypoint: wait for the next plan there
     const bool at_waypoint = (path_.back() - in.waypoint_W).norm() < 1e-6;
     out.status = at_waypoint ? ModeStatus::kWaypointReached : ModeStatus::kNoPath;
   }
   return out;
+}
+
+GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursuitOutput& pursuit,
+                                           const PurePursuitParams& pp) {
+  SafeChoice choice;
+  choice.cmd = pursuit.cmd;
+  if (!params_.check_motion || !in.local_map || !params_.astar.straddle.enabled() ||
+      !pursuit.rotating_in_place)
+    return choice;
+  // a turn on the spot: the whole turn to the carrot's bearing must be clear (a turn stopped
+  // half-way leaves the rover no better placed); else the arc pure pursuit drives without it,
+  // which swings the wheels less far sideways
+  const double rate = std::max(1e-3, std::abs(pursuit.cmd.omega_radps));
+  const double turn_s = std::min(std::abs(pursuit.heading_error_rad) / rate, 30.0);
+  Eigen::Vector2d blocking;
+  if (CommandClear(*in.local_map, "cost", params_.astar.straddle, in.X_WR, pursuit.cmd, turn_s,
+                   params_.motion_check, &blocking))
+    return choice;
+  PurePursuitParams arc = pp;
+  arc.rotate_min_angle_rad = 0.0;
+  PurePursuitState scratch = pursuit_;
+  choice.cmd = PurePursuitStep(in.X_WR, path_, params_.speed_mps, in.speed_mps, arc, &scratch).cmd;
+  choice.fallback = "arc";
+  choice.blocked_at_W = blocking;
+  return choice;
 }
 
 }  // namespace rover::nav

@@ -6,10 +6,13 @@
 ///    replans on collision or when the path meets cost above a tolerance; 0.5 m/s.
 /// Both also take the map server's replan signal, and replan when the path ends on the local
 /// map's border (waypoint beyond the window) and the rover nears that end.
+#include <cstdint>
 #include <optional>
+#include <vector>
 
 #include "nav/astar.h"
 #include "nav/bspline.h"
+#include "nav/motion_check.h"
 #include "nav/navigation_mode.h"
 #include "nav/pure_pursuit.h"
 
@@ -30,6 +33,10 @@ struct GridModeParams {
   double horizon_replan_m{5.0};
   /// Stop when the path is blocked within this distance and no new plan exists, 0..50 m.
   double stop_distance_m{2.0};
+  /// Check a turn on the spot over the whole turn (nav/motion_check.h): one that sweeps a wheel
+  /// track over a straddle or lethal cell is refused, and the rover drives pure pursuit's arc.
+  bool check_motion{true};
+  MotionCheckParams motion_check;
 
   template <class A>
   void Serialize(A* a) {
@@ -42,6 +49,8 @@ struct GridModeParams {
     a->Visit("retry_period_s", &retry_period_s);
     a->Visit("horizon_replan_m", &horizon_replan_m);
     a->Visit("stop_distance_m", &stop_distance_m);
+    a->Visit("check_motion", &check_motion);
+    a->Visit("motion_check", &motion_check);
   }
   void Validate() const;  ///< names nested fields ("astar.cost_weight")
 };
@@ -74,6 +83,15 @@ class GridMode final : public NavigationMode {
     float max_cost{kUnknownCost};
   };
   PathState CheckOnMap(const GridMap& map, const Eigen::Vector2d& p_W) const;
+  struct SafeChoice {
+    std::optional<DriveCommand> cmd;
+    std::string fallback;  ///< empty when the pursuit command itself is sent
+    std::optional<Eigen::Vector2d> blocked_at_W;
+  };
+  /// The command to send: `pursuit`'s, unless it is a turn on the spot that CommandClear refuses;
+  /// then the arc pure pursuit gives without turning on the spot.
+  SafeChoice SafeCommand(const ModeInput& in, const PurePursuitOutput& pursuit,
+                         const PurePursuitParams& pp);
   ReplanReason Trigger(const ModeInput& in, const PathState& state) const;
 
   Mode mode_;
@@ -87,6 +105,7 @@ class GridMode final : public NavigationMode {
   std::optional<double> last_failure_s_;
   PathState state_;  ///< the path against the latest map
   PurePursuitState pursuit_;
+  std::vector<std::uint8_t> masks_;  ///< track masks of the latest local map (motion check)
 };
 
 }  // namespace rover::nav

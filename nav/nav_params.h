@@ -58,9 +58,13 @@ inline double TurnRadiusAt(const RoverLimits& rover, double speed_mps) {
   return std::max({rover.min_turn_radius_m, speed_mps / rover.max_yaw_rate_radps, 0.01});
 }
 
+/// Heading error beyond which a grid mode turns a skid-steered rover on the spot.
+inline constexpr double kRotateInPlaceMinAngleRad = 0.785398;
+
 /// Writes the rover-dependent fields of `params` from `rover`: A* inflation radii and the map
 /// server's path-check radius (half-width less the coarsest planning cell, planning_cell_m); each
-/// mode's curvature clamps and the efficient curve's radius (TurnRadiusAt the mode's speed).
+/// mode's curvature clamps and the efficient curve's radius (TurnRadiusAt the mode's speed); the
+/// grid modes' turn on the spot for a rover with min_turn_radius_m 0.
 inline void ApplyRoverLimits(const RoverLimits& rover, NavParams* params,
                              double planning_cell_m = 0.5) {
   const double r_eff = TurnRadiusAt(rover, params->efficient.speed_mps);
@@ -72,6 +76,12 @@ inline void ApplyRoverLimits(const RoverLimits& rover, NavParams* params,
     g->astar.straddle.wheel_width_m = rover.wheel_width_m;
     g->astar.straddle.length_m = rover.length_m;
     g->pursuit.max_curvature_per_m = 1.0 / TurnRadiusAt(rover, g->speed_mps);
+    // a rover that turns on the spot does so where the planned path turns sharply (Nav2 RPP's
+    // rotate_to_heading, 45°): an arc would swing its wheels off the tracks the planner checked
+    if (rover.min_turn_radius_m <= 0.0) {
+      g->pursuit.rotate_min_angle_rad = kRotateInPlaceMinAngleRad;
+      g->pursuit.rotate_yaw_rate_radps = std::min(0.3, rover.max_yaw_rate_radps);
+    }
   }
   // the planners keep half_width_m between cell centres; the path check walks the continuous
   // path, so it looks one coarsest planning cell less far around it: a path found clear is then

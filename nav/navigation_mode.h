@@ -80,6 +80,10 @@ struct ModeOutput {
   bool has_own_plan{false};       ///< a valid plan of this mode's own (escalation watches this)
   bool following_adopted{false};  ///< driving the previous mode's path
   double cross_track_m{0.0};
+  /// The motion check (nav/motion_check.h) refused the pursuit command: the cell under a wheel
+  /// that refused it, and the fallback sent instead ("arc").
+  std::optional<Eigen::Vector2d> motion_blocked_at_W;
+  std::string motion_fallback;
 };
 
 class NavigationMode {

@@ -18,6 +18,8 @@ void PurePursuitParams::Validate() const {
   CheckRange("min_speed_mps", min_speed_mps, 0.0, 5.0);
   CheckRange("goal_tolerance_m", goal_tolerance_m, 0.01, 10.0);
   CheckRange("search_window_m", search_window_m, 0.5, 100.0);
+  CheckRange("rotate_min_angle_rad", rotate_min_angle_rad, 0.0, M_PI);
+  CheckRange("rotate_yaw_rate_radps", rotate_yaw_rate_radps, 1e-3, 10.0);
 }
 
 PurePursuitOutput PurePursuitStep(const Eigen::Isometry2d& X_WR, const Path2& path_W,
@@ -59,6 +61,23 @@ PurePursuitOutput PurePursuitStep(const Eigen::Isometry2d& X_WR, const Path2& pa
   // curvature toward the carrot, in the body frame
   const Eigen::Vector2d c_R = X_WR.inverse() * out.carrot_W;
   const double d2 = c_R.squaredNorm();
+  out.heading_error_rad = d2 > 1e-12 ? std::atan2(c_R.y(), c_R.x()) : 0.0;
+
+  // turn on the spot toward a carrot far off the heading (with hysteresis)
+  if (params.rotate_min_angle_rad > 0.0) {
+    const double err = std::abs(out.heading_error_rad);
+    if (err > params.rotate_min_angle_rad) state->rotating = true;
+    if (err < 0.5 * params.rotate_min_angle_rad) state->rotating = false;
+    if (state->rotating) {
+      const double w = std::min(params.rotate_yaw_rate_radps, 2.0 * err);
+      out.rotating_in_place = true;
+      out.cmd.v_mps = 0.0;
+      out.cmd.omega_radps = out.heading_error_rad >= 0.0 ? w : -w;
+      out.cmd.curvature_per_m =
+          (out.heading_error_rad >= 0.0 ? 1.0 : -1.0) * params.max_curvature_per_m;
+      return out;
+    }
+  }
   double kappa = d2 > 1e-12 ? 2.0 * c_R.y() / d2 : 0.0;
   if (c_R.x() < 0.0) kappa = (c_R.y() >= 0.0 ? 1.0 : -1.0) * params.max_curvature_per_m;
   kappa = std::clamp(kappa, -params.max_curvature_per_m, params.max_curvature_per_m);

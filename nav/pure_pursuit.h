@@ -28,6 +28,12 @@ struct PurePursuitParams {
   double min_speed_mps{0.1};        ///< floor of the regulated speed before the goal, 0..5
   double goal_tolerance_m{0.3};     ///< the end counts as reached within this distance, 0.01..10
   double search_window_m{8.0};      ///< progress search beyond the last projection, 0.5..100
+  /// Rotate in place (v = 0) while the carrot lies more than this off the heading, as Nav2's
+  /// Regulated Pure Pursuit does with use_rotate_to_heading; the rover turns on the spot until the
+  /// error is half of it, then drives on. For skid-steered rovers: an arc swings the front wheels
+  /// wide of the path the planner checked. 0 = off (arc at the curvature clamp); 0..π rad.
+  double rotate_min_angle_rad{0.0};
+  double rotate_yaw_rate_radps{0.3};  ///< yaw rate of the turn on the spot, (0, 10] rad/s
 
   template <class A>
   void Serialize(A* a) {
@@ -40,13 +46,16 @@ struct PurePursuitParams {
     a->Visit("min_speed_mps", &min_speed_mps);
     a->Visit("goal_tolerance_m", &goal_tolerance_m);
     a->Visit("search_window_m", &search_window_m);
+    a->Visit("rotate_min_angle_rad", &rotate_min_angle_rad);
+    a->Visit("rotate_yaw_rate_radps", &rotate_yaw_rate_radps);
   }
   void Validate() const;  ///< throws std::invalid_argument naming the field
 };
 
 /// Progress along the tracked path; reset (default-construct) when the path changes.
 struct PurePursuitState {
-  int segment{0};  ///< the segment of the last projection
+  int segment{0};        ///< the segment of the last projection
+  bool rotating{false};  ///< turning on the spot toward the carrot (rotate_min_angle_rad)
 };
 
 struct PurePursuitOutput {
@@ -55,13 +64,17 @@ struct PurePursuitOutput {
   double cross_track_m{0.0};  ///< distance from the rover to the path (unsigned)
   double lookahead_m{0.0};
   Eigen::Vector2d carrot_W{0, 0};
-  double remaining_m{0.0};  ///< arc length from the projection to the end
+  double remaining_m{0.0};        ///< arc length from the projection to the end
+  double heading_error_rad{0.0};  ///< bearing of the carrot in the body frame, (−π, π]
+  bool rotating_in_place{false};  ///< cmd is a turn on the spot (v = 0)
 };
 
 /// One control step toward the carrot `lookahead` ahead of the rover's projection on path_W.
 /// The curvature 2·y/d² (carrot at (x, y) in the body frame, d its distance) is clamped to
 /// ±max_curvature_per_m (full lock toward a carrot behind the rover); v = target speed,
-/// regulated; ω = v·κ.
+/// regulated; ω = v·κ. With rotate_min_angle_rad > 0 a carrot further off the heading gives a
+/// turn on the spot instead: v = 0, ω = ±min(rotate_yaw_rate_radps, 2·|error|) (slowing into the
+/// heading), until the error is below half the angle.
 /// @pre !path_W.empty() (demanded), state != nullptr.
 PurePursuitOutput PurePursuitStep(const Eigen::Isometry2d& X_WR, const Path2& path_W,
                                   double target_speed_mps, double measured_speed_mps,

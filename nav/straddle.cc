@@ -32,8 +32,17 @@ std::vector<std::uint8_t> StraddleMasks(const GridMap& map, const std::string& l
   if (!params.enabled()) return masks;
   const auto& cost = map.layer(layer);
   std::vector<int> obstacles;
-  for (int i = 0; i < sx * sy; ++i)
-    if (cost[i] >= params.obstacle_cost && cost[i] < lethal_cost) obstacles.push_back(i);
+  // straddle cells, and the edge of lethal regions (a track reaching into one crosses its edge)
+  const auto lethal = [&](int x, int y) { return cost[y * sx + x] >= lethal_cost; };
+  for (int y = 0; y < sy; ++y)
+    for (int x = 0; x < sx; ++x) {
+      const int i = y * sx + x;
+      if (cost[i] < params.obstacle_cost) continue;
+      const bool edge = cost[i] < lethal_cost || x == 0 || y == 0 || x == sx - 1 || y == sy - 1 ||
+                        !lethal(x - 1, y) || !lethal(x + 1, y) || !lethal(x, y - 1) ||
+                        !lethal(x, y + 1);
+      if (edge) obstacles.push_back(i);
+    }
   if (obstacles.empty()) return masks;
   const double res = map.resolution_m();
   const double inner = 0.5 * (params.track_m - params.wheel_width_m) - params.margin_m;
@@ -72,6 +81,43 @@ bool TracksClear(const GridMap& map, const std::vector<std::uint8_t>& masks,
   const auto cell = map.CellOf(p_W);
   if (!cell) return true;
   return (masks[map.Index(*cell)] & (1u << StraddleHeadingBin(dx, dy))) == 0;
+}
+
+bool TracksClearAt(const GridMap& map, const std::string& layer, const StraddleParams& params,
+                   const Eigen::Isometry2d& X_WR, Eigen::Vector2d* blocking_W) {
+  if (!params.enabled()) return true;
+  const auto& cost = map.layer(layer);
+  const double res = map.resolution_m();
+  const Eigen::Vector2d p = X_WR.translation();
+  const Eigen::Vector2d ax = X_WR.linear().col(0), ay = X_WR.linear().col(1);
+  const double c = ax.x(), s = ax.y();
+  const double e = 0.5 * res * (std::abs(c) + std::abs(s));
+  const double half_length = 0.5 * params.length_m + e;
+  const double half_width = 0.5 * params.wheel_width_m + params.margin_m + e;
+  for (const double side : {-1.0, 1.0}) {
+    const Eigen::Vector2d centre = p + side * 0.5 * params.track_m * ay;
+    // the strip's bounding box on the grid
+    const double bx = std::abs(c) * half_length + std::abs(s) * half_width;
+    const double by = std::abs(s) * half_length + std::abs(c) * half_width;
+    const Eigen::Vector2d lo = (centre - Eigen::Vector2d(bx, by) - map.origin_W()) / res;
+    const Eigen::Vector2d hi = (centre + Eigen::Vector2d(bx, by) - map.origin_W()) / res;
+    const int x0 = std::max(0, static_cast<int>(std::floor(lo.x())));
+    const int y0 = std::max(0, static_cast<int>(std::floor(lo.y())));
+    const int x1 = std::min(map.size_x() - 1, static_cast<int>(std::floor(hi.x())));
+    const int y1 = std::min(map.size_y() - 1, static_cast<int>(std::floor(hi.y())));
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const float v = cost[y * map.size_x() + x];
+        if (v < params.obstacle_cost) continue;
+        const Eigen::Vector2d q = map.origin_W() + res * Eigen::Vector2d(x + 0.5, y + 0.5);
+        const Eigen::Vector2d d = q - centre;
+        if (std::abs(d.dot(ax)) <= half_length && std::abs(d.dot(ay)) <= half_width) {
+          if (blocking_W) *blocking_W = q;
+          return false;
+        }
+      }
+  }
+  return true;
 }
 
 }  // namespace rover::nav

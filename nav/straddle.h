@@ -8,11 +8,15 @@
 ///
 /// StraddleMasks() gives, per cell, one bit per heading bin (kStraddleHeadings bins of 22.5° over
 /// [0°, 180°): a heading and its reverse share the tracks) set when the tracks of a rover centred
-/// on that cell with that heading cover such a cell. The tracks: two strips wheel_width_m wide
+/// on that cell with that heading cover such a cell, or a lethal one: the disc inflation by the
+/// half-width keeps lethal cells from the centre's side, but the wheels at the corners of a
+/// 3.3 m × 3.2 m rover reach 1.9 m out, beyond it (only the edge cells of a lethal region enter:
+/// a track in one crosses its edge). The tracks: two strips wheel_width_m wide
 /// (plus margin_m on each side) centred track_m / 2 left and right of the centre line, length_m
 /// long (the wheels sweep the whole length as the rover drives); a cell covers a strip when its
 /// square, projected on the heading's axes, overlaps it.
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -56,5 +60,13 @@ std::vector<std::uint8_t> StraddleMasks(const GridMap& map, const std::string& l
 /// points are clear: the planner's map decides there).
 bool TracksClear(const GridMap& map, const std::vector<std::uint8_t>& masks,
                  const Eigen::Vector2d& p_W, double dx, double dy);
+
+/// The same test at an exact pose (any heading, no bins), straight on the cost layer: true when
+/// no cell of `layer` with cost >= params.obstacle_cost (lethal ones included) overlaps either
+/// track of a rover at X_WR. Cells off the map and unknown cells are clear. Costs about 400 cell
+/// reads for the default rover at 0.1 m; for checking a few poses, not a whole map.
+/// `blocking_W`, when given, receives the centre of the first cell found under a track.
+bool TracksClearAt(const GridMap& map, const std::string& layer, const StraddleParams& params,
+                   const Eigen::Isometry2d& X_WR, Eigen::Vector2d* blocking_W = nullptr);
 
 }  // namespace rover::nav

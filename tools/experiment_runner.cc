@@ -57,6 +57,23 @@ void RunnerParams::Validate() const {
 
 namespace {
 
+// the two wheel tracks (nav/straddle.h geometry) of a rover at X_WR, as closed outlines
+std::vector<nav::Path2> TrackOutlines(const Eigen::Isometry3d& X_WR,
+                                      const nav::StraddleParams& p) {
+  const Eigen::Vector2d c = X_WR.translation().head<2>();
+  const Eigen::Vector3d x3 = X_WR.linear().col(0);
+  const Eigen::Vector2d ax = Eigen::Vector2d(x3.x(), x3.y()).normalized();
+  const Eigen::Vector2d ay(-ax.y(), ax.x());
+  std::vector<nav::Path2> out;
+  for (const double side : {-1.0, 1.0}) {
+    const Eigen::Vector2d m = c + side * 0.5 * p.track_m * ay;
+    const double l = 0.5 * p.length_m, w = 0.5 * p.wheel_width_m + p.margin_m;
+    out.push_back({m + l * ax + w * ay, m - l * ax + w * ay, m - l * ax - w * ay,
+                   m + l * ax - w * ay, m + l * ax + w * ay});
+  }
+  return out;
+}
+
 /// Everything a run's config.json may override; the resolved copy is written beside the results.
 struct RunConfig {
   RunnerParams runner;
@@ -278,6 +295,7 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
   if (req.save_frames) fs::create_directories(dir / "frames");
   if (req.save_plans) fs::create_directories(dir / "plans");
   int plan_count = 0;
+  std::string last_fallback;  // the motion check's last fallback ("" = none)
   std::ofstream traj(dir / "trajectory.csv");
   std::ofstream events(dir / "events.jsonl");
   for (std::size_t i = 0; i < kTrajectoryColumns.size(); ++i)
@@ -382,6 +400,21 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
              {"magnitude", h.magnitude},
              {"x_m", h.p_W.x()},
              {"y_m", h.p_W.y()}});
+      if (req.save_plans && have_local && h.kind != sim::HazardKind::kStuck) {
+        // what the planner saw when it happened: its window, path, the tracks at the true and
+        // the estimated pose, and the contact
+        const std::string name = "plans/hazard_" + std::to_string(m.hazards) + ".png";
+        const int scale = ScaleFor(local, 400);
+        Image8 image = CostImage(local, "cost", scale);
+        DrawPath(local, scale, navigator.path(), {40, 110, 255}, 2, &image);
+        const auto& tracks = cfg.nav.conservative.astar.straddle;
+        for (const auto& outline : TrackOutlines(truth.X_WR, tracks))
+          DrawPath(local, scale, outline, {250, 200, 0}, 1, &image);
+        for (const auto& outline : TrackOutlines(est.X_WR, tracks))
+          DrawPath(local, scale, outline, {255, 60, 40}, 1, &image);
+        DrawDot(local, scale, h.p_W.head<2>(), 3, {200, 0, 200}, &image);
+        WriteImage((dir / name).string(), image);
+      }
       if (rp.stop_on_hazard && EndsRun(h.kind) && m.outcome.empty()) {
         m.outcome = "hazard";
         m.failure_reason = std::string(sim::ToString(h.kind)) + " with " + h.object + " at (" +
@@ -582,6 +615,17 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
       event(t, "replan", body);
     }
     if (out.event) record_switch(t, *out.event);
+    // the motion check's refusals, when the fallback changes (nav/motion_check.h)
+    if (out.mode_output.motion_fallback != last_fallback) {
+      json body = {{"mode", nav::ToString(out.mode)},
+                   {"fallback", out.mode_output.motion_fallback.empty()
+                                    ? std::string("none")
+                                    : out.mode_output.motion_fallback}};
+      if (const auto& b = out.mode_output.motion_blocked_at_W)
+        body["blocked_at_m"] = {std::round(b->x() * 100) / 100, std::round(b->y() * 100) / 100};
+      event(t, "motion_check", body);
+      last_fallback = out.mode_output.motion_fallback;
+    }
     if (out.stopped) {
       m.outcome = "no_path";
       m.failure_reason = std::string("the ") + nav::ToString(out.mode) +

@@ -174,3 +174,48 @@ TEST_CASE("PurePursuitParams::Validate names the bad field") {
   p.goal_tolerance_m = 0;
   CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("goal_tolerance_m"), std::invalid_argument);
 }
+
+TEST_CASE(
+    "Pure pursuit turns on the spot toward a path 90 degrees off and drives on at half the angle") {
+  PurePursuitParams p;
+  p.rotate_min_angle_rad = 0.785398;
+  p.rotate_yaw_rate_radps = 0.3;
+  p.max_curvature_per_m = 1.2;
+  const Path2 path{{0, 0}, {0, 10}};  // straight up the y axis; the rover faces +x
+  Eigen::Isometry2d X = MakePose2(0, 0, 0);
+  PurePursuitState state;
+  double moved = 0.0, t = 0.0;
+  bool drove = false;
+  for (; t < 30.0 && !drove; t += 0.1) {
+    const auto o = rover::nav::PurePursuitStep(X, path, 0.5, 0.0, p, &state);
+    if (!o.rotating_in_place) {
+      drove = true;
+      // it leaves the spot once the error fell below half the threshold (hysteresis)
+      CHECK(std::abs(o.heading_error_rad) < 0.5 * 0.785398 + 0.03);
+      CHECK(o.cmd.v_mps > 0.0);
+      break;
+    }
+    CHECK(o.cmd.v_mps == 0.0);
+    CHECK(o.cmd.omega_radps > 0.0);  // the path is on the left
+    CHECK(o.cmd.omega_radps <= 0.3 + 1e-12);
+    const Eigen::Isometry2d next = Integrate(X, o.cmd.v_mps, o.cmd.omega_radps, 0.1);
+    moved += (next.translation() - X.translation()).norm();
+    X = next;
+  }
+  REQUIRE(drove);
+  CHECK(moved == doctest::Approx(0.0));
+  // a 90° error at 0.3 rad/s, slowing as 2·error below 0.15 rad: between 3.9 and 6 s
+  CHECK(t > 3.9);
+  CHECK(t < 6.0);
+}
+
+TEST_CASE("Pure pursuit with turning on the spot off arcs at the curvature clamp instead") {
+  PurePursuitParams p;
+  p.max_curvature_per_m = 1.2;
+  PurePursuitState state;
+  const auto o =
+      rover::nav::PurePursuitStep(MakePose2(0, 0, 0), {{0, 0}, {0, 10}}, 0.5, 0.0, p, &state);
+  CHECK_FALSE(o.rotating_in_place);
+  CHECK(o.cmd.v_mps > 0.0);
+  CHECK(o.cmd.curvature_per_m == doctest::Approx(1.2));
+}

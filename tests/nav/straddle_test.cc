@@ -2,7 +2,10 @@
 
 #include <doctest/doctest.h>
 
+#include <random>
+
 #include "nav/astar.h"
+#include "nav/pose2.h"
 
 namespace rover::nav {
 namespace {
@@ -57,11 +60,36 @@ TEST_CASE("a rock under the belly is clear, the same rock under a wheel track is
   CHECK(TracksClear(map, masks, rock + Eigen::Vector2d(0, 1.9), 1, 0));
   // ahead of the footprint along the heading: clear
   CHECK(TracksClear(map, masks, rock + Eigen::Vector2d(-1.9, 1.4), 1, 0));
-  // lethal and free cells are no straddle obstacles
+  // cheaper cells are no obstacles
   GridMap other = EmptyMap(20, 20, 0.1);
-  Set(&other, rock, 100.0f);
   Set(&other, rock + Eigen::Vector2d(2, 0), 89.0f);
   for (auto m : StraddleMasks(other, "cost", 100.0, Rover())) CHECK(m == 0);
+}
+
+TEST_CASE("a lethal cell beyond the disc inflation but under a corner wheel blocks that heading") {
+  GridMap map = EmptyMap(20, 20, 0.1);
+  const Eigen::Vector2d rock(10.05, 10.05);
+  Set(&map, rock, 100.0f);
+  const auto masks = StraddleMasks(map, "cost", 100.0, Rover());
+  // the rover 1.25 m behind and 1.7 m beside it, heading along x: 2.1 m away, outside the
+  // 1.6 m half-width, yet under the front right wheel
+  const Eigen::Vector2d p = rock - Eigen::Vector2d(1.25, -1.7);
+  CHECK((p - rock).norm() > 1.6);
+  CHECK_FALSE(TracksClear(map, masks, p, 1, 0));
+  CHECK(TracksClear(map, masks, p, 0, 1));  // turned 90°: 1.7 m ahead, 1.25 m aside, clear
+  // a lethal block's interior adds nothing its edge does not: fill a 3 m square
+  GridMap block = EmptyMap(20, 20, 0.1);
+  for (double x = 8.05; x < 11.0; x += 0.1)
+    for (double y = 8.05; y < 11.0; y += 0.1) Set(&block, {x, y}, 100.0f);
+  const auto full = StraddleMasks(block, "cost", 100.0, Rover());
+  GridMap ring = block;
+  for (double x = 8.15; x < 10.9; x += 0.1)
+    for (double y = 8.15; y < 10.9; y += 0.1) Set(&ring, {x, y}, 0.0f);
+  const auto edge = StraddleMasks(ring, "cost", 100.0, Rover());
+  int differing_outside = 0;
+  for (int i = 0; i < block.num_cells(); ++i)
+    if (full[i] != edge[i] && block.layer("cost")[i] < 100.0f) ++differing_outside;
+  CHECK(differing_outside == 0);
 }
 
 TEST_CASE("A* drives along a row of straddle rocks where a disc inflation must detour") {
@@ -103,6 +131,49 @@ TEST_CASE("A* cannot straddle a wall of step rocks across its way") {
   // without straddle checks the wall (below lethal) would be driven through
   p.straddle = {};
   CHECK(PlanAStar(map, "cost", {2.1, 5.1}, {18.1, 5.1}, p).status == PlanStatus::kFound);
+}
+
+TEST_CASE("the exact-pose track test agrees with the heading masks at every bin's heading") {
+  GridMap map = EmptyMap(30, 30, 0.1);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 30.0);
+  for (int i = 0; i < 60; ++i) Set(&map, {u(rng), u(rng)}, i % 3 == 0 ? 100.0f : 95.0f);
+  // dimensions off the 0.05 m lattice, so that no cell lies exactly on a track's edge (where
+  // the two tests' rounding may differ)
+  StraddleParams rover = Rover();
+  rover.track_m = 2.83;
+  rover.wheel_width_m = 0.41;
+  rover.length_m = 3.37;
+  rover.margin_m = 0.07;
+  const auto masks = StraddleMasks(map, "cost", 100.0, rover);
+  std::uniform_real_distribution<double> inner(5.0, 25.0);
+  int blocked = 0, compared = 0;
+  for (int i = 0; i < 400; ++i) {
+    const Eigen::Vector2d p(inner(rng), inner(rng));
+    // the masks hold for a rover centred on the cell: compare there
+    const Eigen::Vector2d c = map.CenterOf(*map.CellOf(p));
+    for (int k = 0; k < kStraddleHeadings; ++k) {
+      const double th = k * 3.14159265358979 / kStraddleHeadings;
+      const bool at = TracksClearAt(map, "cost", rover, MakePose2(c.x(), c.y(), th));
+      CHECK(at == TracksClear(map, masks, c, std::cos(th), std::sin(th)));
+      blocked += at ? 0 : 1;
+      ++compared;
+    }
+  }
+  CHECK(blocked > compared / 20);  // the comparison saw blocked poses, not only clear ones
+}
+
+TEST_CASE("between two heading bins the exact-pose test sees a wheel the bins miss") {
+  GridMap map = EmptyMap(20, 20, 0.1);
+  const Eigen::Vector2d p(10.05, 10.05);
+  // 2.22 m from the centre, at 52° behind-right when heading −50°: under the rear wheel
+  Set(&map, p + Eigen::Vector2d(-2.2, 0.3), 95.0f);
+  const double th = -50.0 * 3.14159265358979 / 180.0;
+  CHECK_FALSE(TracksClearAt(map, "cost", Rover(), MakePose2(p.x(), p.y(), th)));
+  CHECK(TracksClearAt(map, "cost", Rover(), MakePose2(p.x(), p.y(), 0.0)));
+  StraddleParams off = Rover();
+  off.obstacle_cost = 0.0;  // straddling off: nothing to test
+  CHECK(TracksClearAt(map, "cost", off, MakePose2(p.x(), p.y(), th)));
 }
 
 TEST_CASE("straddle parameters are validated by name") {

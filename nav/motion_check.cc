@@ -1,0 +1,54 @@
+#include "nav/motion_check.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "nav/pose2.h"
+#include "nav/straddle.h"
+#include "nav/validate.h"
+
+namespace rover::nav {
+
+void MotionCheckParams::Validate() const {
+  CheckRange("horizon_s", horizon_s, 1e-3, 30.0);
+  CheckRange("dt_s", dt_s, 1e-3, 1.0);
+  CheckRange("max_yaw_step_rad", max_yaw_step_rad, 1e-3, 1.0);
+}
+
+std::vector<Eigen::Isometry2d> ProjectCommand(const Eigen::Isometry2d& X_WR,
+                                              const DriveCommand& cmd, double duration_s,
+                                              const MotionCheckParams& params) {
+  std::vector<Eigen::Isometry2d> poses;
+  if (!(duration_s > 0.0)) return poses;
+  const double yaw_span = std::abs(cmd.omega_radps) * duration_s;
+  const int n = std::max({1, static_cast<int>(std::ceil(duration_s / params.dt_s - 1e-9)),
+                          static_cast<int>(std::ceil(yaw_span / params.max_yaw_step_rad - 1e-9))});
+  const double yaw0 = Yaw(X_WR);
+  const Eigen::Vector2d p0 = X_WR.translation();
+  poses.reserve(n);
+  for (int i = 1; i <= n; ++i) {
+    const double t = duration_s * i / n;
+    const double yaw = yaw0 + cmd.omega_radps * t;
+    Eigen::Vector2d p = p0;
+    if (std::abs(cmd.omega_radps) < 1e-9) {
+      p += cmd.v_mps * t * Eigen::Vector2d(std::cos(yaw0), std::sin(yaw0));
+    } else {
+      const double r = cmd.v_mps / cmd.omega_radps;
+      p += r * Eigen::Vector2d(std::sin(yaw) - std::sin(yaw0), std::cos(yaw0) - std::cos(yaw));
+    }
+    poses.push_back(MakePose2(p.x(), p.y(), yaw));
+  }
+  return poses;
+}
+
+bool CommandClear(const GridMap& map, const std::string& layer, const StraddleParams& tracks,
+                  const Eigen::Isometry2d& X_WR, const DriveCommand& cmd, double duration_s,
+                  const MotionCheckParams& params, Eigen::Vector2d* blocking_W) {
+  if (!tracks.enabled()) return true;
+  if (!TracksClearAt(map, layer, tracks, X_WR)) return true;
+  for (const auto& X : ProjectCommand(X_WR, cmd, duration_s, params))
+    if (!TracksClearAt(map, layer, tracks, X, blocking_W)) return false;
+  return true;
+}
+
+}  // namespace rover::nav

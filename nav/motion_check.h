@@ -1,0 +1,55 @@
+#pragma once
+/// Motion check: does a velocity command keep the wheels off what they must not touch?
+///
+/// The planner checks the wheel tracks along each step of its path (nav/straddle.h), but the
+/// rover does not move along the path's steps: it turns on the spot where the path bends, arcs
+/// where pure pursuit cuts a corner, and starts from wherever it stands. On a skid-steered rover
+/// 3.3 m long a turn on the spot swings the corner wheels through a circle 1.9 m in radius: a
+/// rock just straddled is then under a rear wheel. Like Nav2's Regulated Pure Pursuit with
+/// use_collision_detection, the grid modes project each command forward over a short horizon
+/// (the unicycle model, exact arcs) and test the wheel tracks at every projected pose at its exact
+/// heading on the map they plan on (the planner's heading-bin masks are 22.5° coarse: a wheel
+/// 1.9 m out moves 0.37 m across a bin).
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "nav/grid_map.h"
+#include "nav/pure_pursuit.h"
+#include "nav/straddle.h"
+
+namespace rover::nav {
+
+struct MotionCheckParams {
+  double horizon_s{1.5};  ///< how far ahead a command is projected, (0, 30] s
+  double dt_s{0.1};       ///< spacing of the projected poses, (0, 1] s
+  /// Heading change between projected poses at most this (a turn on the spot is sampled finer
+  /// than dt_s allows at a fast yaw rate), (0, 1] rad; a heading bin is 0.39 rad wide.
+  double max_yaw_step_rad{0.1};
+
+  template <class A>
+  void Serialize(A* a) {
+    a->Visit("horizon_s", &horizon_s);
+    a->Visit("dt_s", &dt_s);
+    a->Visit("max_yaw_step_rad", &max_yaw_step_rad);
+  }
+  void Validate() const;  ///< throws std::invalid_argument naming the field
+};
+
+/// The poses of a rover starting at X_WR under the constant command `cmd` (v, ω) for
+/// `duration_s`, spaced by at most dt_s and max_yaw_step_rad, the last at duration_s; the start
+/// pose is not included.
+std::vector<Eigen::Isometry2d> ProjectCommand(const Eigen::Isometry2d& X_WR,
+                                              const DriveCommand& cmd, double duration_s,
+                                              const MotionCheckParams& params);
+
+/// True when the wheel tracks are clear (TracksClearAt on `layer`, at the exact heading) at every
+/// pose ProjectCommand gives for `duration_s`. Also true when the start pose's own tracks are
+/// blocked: the map then shows something under a wheel that the rover stands beside or on, and
+/// refusing every motion would leave it there (the planner's start exemption, for the same
+/// reason). `blocking_W`, when given and the command is refused, receives the blocking cell.
+bool CommandClear(const GridMap& map, const std::string& layer, const StraddleParams& tracks,
+                  const Eigen::Isometry2d& X_WR, const DriveCommand& cmd, double duration_s,
+                  const MotionCheckParams& params, Eigen::Vector2d* blocking_W = nullptr);
+
+}  // namespace rover::nav

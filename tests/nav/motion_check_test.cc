@@ -1,0 +1,90 @@
+#include "nav/motion_check.h"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "nav/pose2.h"
+#include "nav/straddle.h"
+
+namespace rover::nav {
+namespace {
+
+StraddleParams Rover() {
+  StraddleParams p;
+  p.obstacle_cost = 90.0;
+  p.track_m = 2.8;
+  p.wheel_width_m = 0.4;
+  p.length_m = 3.3;
+  p.margin_m = 0.1;
+  return p;
+}
+
+GridMap MapWithRock(const Eigen::Vector2d& rock_W) {
+  GridMap map({0.0, 0.0}, 0.1, 200, 200);
+  map.AddLayer("cost", 0.0f);
+  map.layer("cost")[map.Index(*map.CellOf(rock_W))] = 95.0f;
+  return map;
+}
+
+TEST_CASE("Projected poses follow the exact unicycle arc and sample a turn on the spot finely") {
+  MotionCheckParams params;
+  DriveCommand arc;
+  arc.v_mps = 0.5;
+  arc.omega_radps = 0.25;  // a 2 m radius
+  const auto poses = ProjectCommand(MakePose2(0, 0, 0), arc, 2.0, params);
+  REQUIRE(poses.size() == 20);
+  for (const auto& X : poses) {  // on the circle of radius 2 about (0, 2)
+    CHECK((X.translation() - Eigen::Vector2d(0, 2)).norm() == doctest::Approx(2.0).epsilon(1e-9));
+  }
+  CHECK(Yaw(poses.back()) == doctest::Approx(0.5));
+  DriveCommand spin;
+  spin.omega_radps = 2.0;
+  const auto turned = ProjectCommand(MakePose2(1, 2, 0), spin, 0.9, params);
+  CHECK(turned.size() == 18);  // 1.8 rad in steps of at most 0.1 rad, not 9 steps of 0.1 s
+  for (const auto& X : turned) CHECK((X.translation() - Eigen::Vector2d(1, 2)).norm() < 1e-12);
+  CHECK(Yaw(turned.back()) == doctest::Approx(1.8));
+  CHECK(ProjectCommand(MakePose2(0, 0, 0), spin, 0.0, params).empty());
+}
+
+TEST_CASE("A turn on the spot that swings a rear wheel onto a rock just straddled is refused") {
+  // the rock lies on the centre line 2.2 m behind the rover (the rear axle is 1.25 m behind):
+  // driving on is clear, turning 90° on the spot sweeps a rear wheel through it
+  const Eigen::Vector2d p(10.0, 10.0);
+  const GridMap map = MapWithRock(p + Eigen::Vector2d(-2.2, 0.3));
+  const Eigen::Isometry2d X = MakePose2(p.x(), p.y(), 0.0);
+  MotionCheckParams params;
+  DriveCommand ahead;
+  ahead.v_mps = 0.5;
+  CHECK(CommandClear(map, "cost", Rover(), X, ahead, 1.5, params));
+  DriveCommand right;
+  right.omega_radps = -0.3;
+  CHECK_FALSE(CommandClear(map, "cost", Rover(), X, right, 1.5708 / 0.3, params));
+  // a small turn (one heading bin or less) keeps the rock behind the tracks
+  CHECK(CommandClear(map, "cost", Rover(), X, right, 0.15 / 0.3, params));
+}
+
+TEST_CASE("A command from a pose whose tracks are already blocked is not refused") {
+  const Eigen::Vector2d p(10.0, 10.0);
+  const GridMap map = MapWithRock(p + Eigen::Vector2d(0.0, 1.4));  // under the left track now
+  DriveCommand ahead;
+  ahead.v_mps = 0.5;
+  CHECK(CommandClear(map, "cost", Rover(), MakePose2(p.x(), p.y(), 0.0), ahead, 1.5,
+                     MotionCheckParams{}));
+  // and straddling off means nothing to check
+  CHECK(CommandClear(map, "cost", StraddleParams{}, MakePose2(p.x(), p.y(), 0.0), ahead, 1.5,
+                     MotionCheckParams{}));
+}
+
+TEST_CASE("MotionCheckParams::Validate names the bad field") {
+  MotionCheckParams p;
+  p.dt_s = 0.0;
+  CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("dt_s"), std::invalid_argument);
+  p = {};
+  p.horizon_s = 31.0;
+  CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("horizon_s"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace rover::nav
