@@ -88,8 +88,9 @@ int BenchNav(const std::vector<std::string>& args) {
         "reused as the modes reuse them):\n"
         "  A* corner to corner on random 0.1 m cost grids of 200x200, 400x400 and 2000x2000 cells\n"
         "  (graded cost 0-60, ~8 %% lethal discs), binary and cost-weighted (alpha 3), no "
-        "inflation\n"
-        "  and with a 0.2 m inflation; target <= 5 ms for 200x200;\n"
+        "inflation,\n"
+        "  a 0.2 m inflation, and 0.2 m plus the modes' 1 m inflation band (weight 2); target\n"
+        "  <= 5 ms for 200x200 cost-weighted without inflation;\n"
         "  the efficient mode's B-spline to a waypoint 20 m away; smoothing a 200x200 A* path;\n"
         "  one pure-pursuit step on a 500-point path.\n\n"
         "example:\n  rover bench nav --repeats 20 --json bench-nav.json\n");
@@ -102,28 +103,36 @@ int BenchNav(const std::vector<std::string>& args) {
   nlohmann::json astar_rows = nlohmann::json::array();
 
   std::printf("A* corner to corner (median / min of %d, ms)\n", repeats);
-  std::printf("%-10s %-14s %-10s %10s %10s %11s %10s %9s\n", "grid", "model", "inflate_m",
-              "median_ms", "min_ms", "expansions", "length_m", "status");
+  std::printf("%-10s %-14s %-10s %-7s %10s %10s %11s %10s %9s\n", "grid", "model", "inflate_m",
+              "band_m", "median_ms", "min_ms", "expansions", "length_m", "status");
   nav::AStarPlanner planner;
   for (int n : {200, 400, 2000}) {
     const nav::GridMap map = RandomCostGrid(n, 42 + n);
     const int reps = n >= 2000 ? std::max(1, std::min(repeats, 3)) : repeats;
+    // inflation 0 and 0.2 m, then 0.2 m with the modes' 1 m inflation band (weight 2)
+    struct Inflation {
+      double radius_m, band_m;
+    };
     for (const auto model : {nav::CostModel::kBinary, nav::CostModel::kCostWeighted})
-      for (const double inflation : {0.0, 0.2}) {
+      for (const Inflation inflation : {Inflation{0.0, 0.0}, {0.2, 0.0}, {0.2, 1.0}}) {
         nav::AStarParams p;
         p.cost_model = model;
         p.cost_weight = 3.0;
-        p.inflation_radius_m = inflation;
+        p.inflation_radius_m = inflation.radius_m;
+        p.inflation_band_m = inflation.band_m;
+        p.inflation_band_weight = inflation.band_m > 0.0 ? 2.0 : 0.0;
         const Eigen::Vector2d s = map.CenterOf({1, 1}), g = map.CenterOf({n - 2, n - 2});
         nav::AStarResult r;
         const Timing t = Time(reps, [&] { r = planner.Plan(map, "cost", s, g, p); });
         const char* model_name = model == nav::CostModel::kBinary ? "binary" : "cost_weighted";
-        std::printf("%4dx%-5d %-14s %-10.1f %10.2f %10.2f %11d %10.1f %9s\n", n, n, model_name,
-                    inflation, t.median_ms, t.min_ms, r.expansions, nav::PathLength(r.path_W),
-                    nav::ToString(r.status));
+        std::printf("%4dx%-5d %-14s %-10.1f %-7.1f %10.2f %10.2f %11d %10.1f %9s\n", n, n,
+                    model_name, inflation.radius_m, inflation.band_m, t.median_ms, t.min_ms,
+                    r.expansions, nav::PathLength(r.path_W), nav::ToString(r.status));
         astar_rows.push_back({{"size", n},
                               {"model", model_name},
-                              {"inflation_m", inflation},
+                              {"inflation_m", inflation.radius_m},
+                              {"band_m", inflation.band_m},
+                              {"cost", r.cost},
                               {"median_ms", t.median_ms},
                               {"min_ms", t.min_ms},
                               {"repeats", reps},
