@@ -96,6 +96,17 @@ int BenchLoop(const std::vector<std::string>& args) {
               m.outcome.c_str(), m.distance_m, m.classifier_calls, m.replans, m.mode_switches);
   std::printf("  time per mode: efficient %.1f s, safe %.1f s, conservative %.1f s\n",
               m.efficient.time_s, m.safe.time_s, m.conservative.time_s);
+  const WallProfile& w = m.wall_profile;
+  const double loop_s = m.real_time_factor > 0 ? m.time_s / m.real_time_factor : 0.0;
+  const auto share = [&](double s) { return loop_s > 0 ? 100.0 * s / loop_s : 0.0; };
+  std::printf("  wall time of the loop (%.1f s):\n", loop_s);
+  const std::pair<const char*, double> rows[] = {
+      {"physics", w.physics_s},           {"lidar", w.lidar_s},
+      {"obstacle map", w.obstacle_map_s}, {"depth + elevation", w.depth_s},
+      {"costmap", w.costmap_s},           {"classification", w.classify_s},
+      {"navigation", w.navigation_s},     {"other", w.other_s}};
+  for (const auto& [name, s] : rows)
+    std::printf("    %-18s %7.2f s  %5.1f %%\n", name, s, share(s));
   if (const auto path = a.Get("--json")) {
     const nlohmann::json j = {{"scene", scene},
                               {"mode", req.mode},
@@ -108,7 +119,16 @@ int BenchLoop(const std::vector<std::string>& args) {
                               {"outcome", m.outcome},
                               {"efficient_s", m.efficient.time_s},
                               {"safe_s", m.safe.time_s},
-                              {"conservative_s", m.conservative.time_s}};
+                              {"conservative_s", m.conservative.time_s},
+                              {"wall_profile_s",
+                               {{"physics", w.physics_s},
+                                {"lidar", w.lidar_s},
+                                {"obstacle_map", w.obstacle_map_s},
+                                {"depth_elevation", w.depth_s},
+                                {"costmap", w.costmap_s},
+                                {"classification", w.classify_s},
+                                {"navigation", w.navigation_s},
+                                {"other", w.other_s}}}};
     WriteFileAtomic(*path, j.dump(2) + "\n");
   }
   return kExitOk;

@@ -58,8 +58,7 @@ void RunnerParams::Validate() const {
 namespace {
 
 // the two wheel tracks (nav/straddle.h geometry) of a rover at X_WR, as closed outlines
-std::vector<nav::Path2> TrackOutlines(const Eigen::Isometry3d& X_WR,
-                                      const nav::StraddleParams& p) {
+std::vector<nav::Path2> TrackOutlines(const Eigen::Isometry3d& X_WR, const nav::StraddleParams& p) {
   const Eigen::Vector2d c = X_WR.translation().head<2>();
   const Eigen::Vector3d x3 = X_WR.linear().col(0);
   const Eigen::Vector2d ax = Eigen::Vector2d(x3.x(), x3.y()).normalized();
@@ -349,10 +348,16 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
   const auto loop_wall0 = std::chrono::steady_clock::now();
 
   // one depth-camera scan fused into an elevation map, in the frame navigation believes in
+  // the sensors cast their rays only as far as their consumer reads them (the maps drop points
+  // beyond their max_range_m): the same maps, and a ray skimming the ground to 40 m costs most
+  sim::LidarSpec lidar = model.lidar;
+  lidar.max_range_m = std::min(lidar.max_range_m, cfg.obstacle_map.max_range_m);
+  sim::DepthCameraSpec depth_camera = model.depth_camera;
+  depth_camera.max_range_m = std::min(depth_camera.max_range_m, cfg.elevation_map.max_range_m);
   auto fuse_depth = [&](perception::ElevationMap* map, double t, const sim::RoverState& truth,
                         const sim::PoseEstimate& est) {
     const sim::DepthImage depth =
-        sim::RenderDepth(rsim.world(), model.depth_camera, truth.X_WR, t, sensor_rng);
+        sim::RenderDepth(rsim.world(), depth_camera, truth.X_WR, t, sensor_rng);
     map->MoveTo(est.X_WR.translation().head<2>());
     map->Update(HitPoints(depth.cloud), BelievedSensorPose(truth.X_WR, est.X_WR, depth.cloud.X_WL));
   };
@@ -364,11 +369,19 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
            {"reason", nav::ToString(ev.reason)}});
   };
 
+  WallProfile& prof = m.wall_profile;
+  using Clock = std::chrono::steady_clock;
+  const auto seconds_since = [](Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
   while (m.outcome.empty()) {
     // physics up to the next control tick
     const double t_target = (tick + 1) * dt;
     ++tick;
-    if (rsim.StepTo(t_target) == sim::StepStatus::kBlowUp) {
+    const auto physics0 = Clock::now();
+    const sim::StepStatus step_status = rsim.StepTo(t_target);
+    prof.physics_s += seconds_since(physics0);
+    if (step_status == sim::StepStatus::kBlowUp) {
       m.outcome = "blowup";
       m.failure_reason = "physics blew up: " + rsim.world().blowup_reason();
       break;
@@ -455,26 +468,35 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
     // perception for the active mode, at its rate, in the believed (estimated) frame
     bool local_updated = false;
     if (mode == nav::Mode::kSafe && t + 1e-9 >= next_obstacle_s) {
+      const auto lidar0 = Clock::now();
       const sim::PointCloud cloud =
-          sim::ScanLidar(rsim.world(), model.lidar, truth.X_WR, t, sensor_rng);
+          sim::ScanLidar(rsim.world(), lidar, truth.X_WR, t, sensor_rng);
+      const auto map0 = Clock::now();
+      prof.lidar_s += seconds_since(lidar0);
       obstacle_mapper.Insert(HitPoints(cloud),
                              BelievedSensorPose(truth.X_WR, est.X_WR, cloud.X_WL));
       const nav::GridMap grid = obstacle_mapper.Extract(est.X_WR.translation());
       server.Merge(grid, "occupancy", nav::Mode::kSafe, t);
+      prof.obstacle_map_s += seconds_since(map0);
       next_obstacle_s = t + 1.0 / rp.obstacle_map_rate_hz;
       local_updated = true;
     }
     if (mode == nav::Mode::kConservative && t + 1e-9 >= next_elevation_s) {
+      const auto depth0 = Clock::now();
       fuse_depth(&elevation, t, truth, est);
+      const auto cost0 = Clock::now();
+      prof.depth_s += seconds_since(depth0);
       const nav::GridMap cost =
           perception::ComputeTraversabilityCost(elevation.ToGridMap(), cfg.cost);
       server.Merge(cost, "cost", nav::Mode::kConservative, t);
+      prof.costmap_s += seconds_since(cost0);
       next_elevation_s = t + 1.0 / rp.elevation_map_rate_hz;
       local_updated = true;
     }
 
     // classification: requested at its rate from the camera, applied after its latency
     if (multi && !pending && navigator.manager().ClassificationDue(t)) {
+      const auto classify0 = Clock::now();
       navigator.manager().NoteClassificationRequested(t);
       PendingClassification pc;
       pc.requested_s = t;
@@ -518,6 +540,7 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
                    Image8{image->width, image->height, 3, image->rgb});
       }
       pending = pc;
+      prof.classify_s += seconds_since(classify0);
     }
     if (pending && t + 1e-9 >= pending->apply_s) {
       ++m.classifier_calls;
@@ -567,6 +590,7 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
     }
 
     // the mode's local window and the map server's path check
+    const auto nav0 = Clock::now();
     const nav::Mode next_mode = navigator.manager().mode();
     if (next_mode != nav::Mode::kEfficient && (local_updated || !have_local || next_mode != mode)) {
       local = server.Window(p_est, rp.local_map_size_m,
@@ -617,10 +641,10 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
     if (out.event) record_switch(t, *out.event);
     // the motion check's refusals, when the fallback changes (nav/motion_check.h)
     if (out.mode_output.motion_fallback != last_fallback) {
-      json body = {{"mode", nav::ToString(out.mode)},
-                   {"fallback", out.mode_output.motion_fallback.empty()
-                                    ? std::string("none")
-                                    : out.mode_output.motion_fallback}};
+      json body = {
+          {"mode", nav::ToString(out.mode)},
+          {"fallback", out.mode_output.motion_fallback.empty() ? std::string("none")
+                                                               : out.mode_output.motion_fallback}};
       if (const auto& b = out.mode_output.motion_blocked_at_W)
         body["blocked_at_m"] = {std::round(b->x() * 100) / 100, std::round(b->y() * 100) / 100};
       event(t, "motion_check", body);
@@ -633,6 +657,7 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
       break;
     }
     rsim.SetCommand({out.cmd.v_mps, out.cmd.omega_radps});
+    prof.navigation_s += seconds_since(nav0);
     rsim.SetMode(nav::ToString(navigator.active_mode()));
 
     // one trajectory row per control tick
@@ -658,6 +683,9 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
   m.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const double loop_wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_wall0).count();
+  prof.other_s =
+      std::max(0.0, loop_wall_s - prof.physics_s - prof.lidar_s - prof.obstacle_map_s -
+                        prof.depth_s - prof.costmap_s - prof.classify_s - prof.navigation_s);
   m.real_time_factor = loop_wall_s > 0 ? m.time_s / loop_wall_s : 0.0;
   traj.close();
   events.close();

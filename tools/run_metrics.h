@@ -45,21 +45,45 @@ struct ClassExposure {
   }
 };
 
+/// Where the loop's wall time went (seconds on this machine): what bounds the real-time factor.
+struct WallProfile {
+  double physics_s{0.0};       ///< stepping the world (sim::RoverSim::StepTo)
+  double lidar_s{0.0};         ///< lidar scans (ray casting)
+  double obstacle_map_s{0.0};  ///< OctoMap insert + extraction + merge
+  double depth_s{0.0};         ///< depth images and their fusion into the elevation map
+  double costmap_s{0.0};       ///< traversability cost + merge
+  double classify_s{0.0};      ///< camera render + classifier (or oracle / geometric mapping)
+  double navigation_s{0.0};    ///< local window, path check, mode step (planning, control)
+  double other_s{0.0};         ///< the rest: safety monitor, metrics, trajectory rows, events
+
+  template <class A>
+  void Serialize(A* a) {
+    a->Visit("physics_s", &physics_s);
+    a->Visit("lidar_s", &lidar_s);
+    a->Visit("obstacle_map_s", &obstacle_map_s);
+    a->Visit("depth_s", &depth_s);
+    a->Visit("costmap_s", &costmap_s);
+    a->Visit("classify_s", &classify_s);
+    a->Visit("navigation_s", &navigation_s);
+    a->Visit("other_s", &other_s);
+  }
+};
+
 struct RunMetrics {
   // what was run
-  std::string scene;                 ///< preset name or path as given
-  std::string mode;                  ///< efficient | safe | conservative | multi
-  std::string classifier;            ///< image | vlm | geometric | oracle | none (single mode)
+  std::string scene;       ///< preset name or path as given
+  std::string mode;        ///< efficient | safe | conservative | multi
+  std::string classifier;  ///< image | vlm | geometric | oracle | none (single mode)
   std::uint64_t seed{0};
   // outcome
   bool success{false};
-  std::string outcome;               ///< success | hazard | stuck | no_path | timeout | blowup
-  std::string failure_reason;        ///< human-readable; empty on success
+  std::string outcome;         ///< success | hazard | stuck | no_path | timeout | blowup
+  std::string failure_reason;  ///< human-readable; empty on success
   // totals (true pose)
-  double time_s{0.0};                ///< simulated time to the end of the run
-  double distance_m{0.0};            ///< path length driven (true pose)
+  double time_s{0.0};      ///< simulated time to the end of the run
+  double distance_m{0.0};  ///< path length driven (true pose)
   double energy_wh{0.0};
-  double route_length_m{0.0};        ///< start → waypoints → goal, straight segments
+  double route_length_m{0.0};  ///< start → waypoints → goal, straight segments
   double final_goal_distance_m{0.0};
   // split by the mode that was driving
   ModeSplit efficient;
@@ -71,7 +95,7 @@ struct RunMetrics {
   // navigation
   int replans{0};
   int mode_switches{0};
-  int hazards{0};                    ///< hazard events of every kind
+  int hazards{0};  ///< hazard events of every kind
   int rock_strikes{0};
   double min_rock_clearance_m{0.0};  ///< closest approach of the rover footprint to a rock (true)
   // classification
@@ -79,11 +103,12 @@ struct RunMetrics {
   int classifier_failures{0};
   double classifier_latency_mean_s{0.0};  ///< applied latency (simulated)
   double classifier_latency_max_s{0.0};
-  int classifications_scored{0};     ///< classifications with an oracle answer to compare with
+  int classifications_scored{0};  ///< classifications with an oracle answer to compare with
   int classifications_correct{0};
   // cost of the run on this machine
   double wall_time_s{0.0};
-  double real_time_factor{0.0};      ///< simulated time / wall time of the loop (loading excluded)
+  double real_time_factor{0.0};  ///< simulated time / wall time of the loop (loading excluded)
+  WallProfile wall_profile;
 
   template <class A>
   void Serialize(A* a) {
@@ -118,14 +143,29 @@ struct RunMetrics {
     a->Visit("classifications_correct", &classifications_correct);
     a->Visit("wall_time_s", &wall_time_s);
     a->Visit("real_time_factor", &real_time_factor);
+    a->Visit("wall_profile", &wall_profile);
   }
 };
 
 /// trajectory.csv columns, in order (header row = these names).
-inline constexpr std::array<const char*, 19> kTrajectoryColumns{
-    "t_s",       "x_m",         "y_m",         "z_m",          "yaw_rad",
-    "roll_rad",  "pitch_rad",   "est_x_m",     "est_y_m",      "est_yaw_rad",
-    "speed_mps", "cmd_v_mps",   "cmd_w_radps", "mode",         "class",
-    "true_class", "power_w",    "energy_wh",   "goal_distance_m"};
+inline constexpr std::array<const char*, 19> kTrajectoryColumns{"t_s",
+                                                                "x_m",
+                                                                "y_m",
+                                                                "z_m",
+                                                                "yaw_rad",
+                                                                "roll_rad",
+                                                                "pitch_rad",
+                                                                "est_x_m",
+                                                                "est_y_m",
+                                                                "est_yaw_rad",
+                                                                "speed_mps",
+                                                                "cmd_v_mps",
+                                                                "cmd_w_radps",
+                                                                "mode",
+                                                                "class",
+                                                                "true_class",
+                                                                "power_w",
+                                                                "energy_wh",
+                                                                "goal_distance_m"};
 
 }  // namespace rover::tools
