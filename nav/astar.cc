@@ -151,7 +151,8 @@ void AStarPlanner::OpenQueue::Reset(double f0_in, double width, int num_buckets)
 }
 
 inline void AStarPlanner::OpenQueue::Push(const HeapEntry& e) {
-  // below the first bucket (rounding) counts as the lowest; +inf and NaN never come here
+  // below the first bucket (rounding) counts as the lowest; beyond the last (or NaN, from a NaN
+  // goal) goes to the overflow
   const double u = (e.f - f0) * inv_width;
   const std::int64_t index = u <= static_cast<double>(cursor) ? cursor
                              : u < static_cast<double>(cursor + mask + 1)

@@ -185,6 +185,14 @@ TEST_CASE(
       p.inflation_band_weight = 0.5 + (trial % 7);
     }
     p.escape_inflation_at_start = trial % 3 != 2;
+    if (trial % 10 == 9) {
+      // factors up to 101 × 101: steps far beyond the open list's buckets (its overflow)
+      p.cost_model = CostModel::kCostWeighted;
+      p.cost_weight = 100.0;
+      p.inflation_radius_m = res * 0.8;
+      p.inflation_band_m = res * 4.0;
+      p.inflation_band_weight = 100.0;
+    }
     if (trial % 5 >= 2) {
       p.straddle.obstacle_cost = trial % 2 ? 85.0 : 93.0;
       p.straddle.track_m = res * (3 + trial % 3);
@@ -458,6 +466,23 @@ TEST_CASE("A* stays optimal when the start escape reopens the cheapest cells of 
   const auto dist = Dijkstra(map, planner.factors(), {4, 4});
   CHECK(planner.factors() != rover::nav::StepFactors(map, "cost", p));  // the escape reopened
   CHECK(r.cost == doctest::Approx(dist[map.Index(9, 6)]).epsilon(1e-12));
+}
+
+TEST_CASE("A* pays for one dear cell when the detour costs more, however dear the cell") {
+  // a wall with one gap cell of factor 51 (cost 50, weight 100): that step lies far above the
+  // open list's buckets, yet the gap (≈ 60) beats the detour round the wall's end (≈ 72)
+  GridMap map({0, 0}, 1.0, 60, 50);
+  map.AddLayer("cost", 0.0f);
+  for (int iy = 0; iy <= 40; ++iy) map.at("cost", {30, iy}) = 100.0f;
+  map.at("cost", {30, 5}) = 50.0f;
+  AStarParams p;
+  p.cost_weight = 100.0;
+  AStarPlanner planner;
+  const auto r = planner.Plan(map, "cost", map.CenterOf({25, 5}), map.CenterOf({35, 5}), p);
+  REQUIRE(r.status == PlanStatus::kFound);
+  const auto dist = Dijkstra(map, planner.factors(), {25, 5});
+  CHECK(r.cost == doctest::Approx(dist[map.Index(35, 5)]).epsilon(1e-12));
+  CHECK(r.cost == doctest::Approx(4.0 + 51.0 + 5.0).epsilon(1e-12));  // straight through
 }
 
 TEST_CASE("The distance transform equals brute force on a random binary grid") {
