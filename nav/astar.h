@@ -9,10 +9,11 @@
 /// or when its centre lies within inflation_radius_m of the centre of a lethal (known) cell.
 /// A diagonal step needs both orthogonal cells it passes to be passable (no corner cutting).
 ///
-/// The heuristic is the octile distance to the goal cell times the smallest factor on the grid
-/// (Euclidean distance when the goal is off the map): admissible and consistent, so the cost
-/// found equals Dijkstra's. Flat arrays padded with a blocked border, a bucketed open list that
-/// pops in exact heap order, and buffers reused between calls.
+/// The heuristic is the octile distance to the goal cell times the smallest factor on the grid,
+/// cells reopened by the start escape included (Euclidean distance when the goal is off the
+/// map): admissible and consistent, so the cost found equals Dijkstra's. Flat arrays padded with
+/// a blocked border, an open list of Dial's buckets (R. Dial, "Algorithm 360", CACM 12, 1969)
+/// that pops in exact heap order, and buffers reused between calls.
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
