@@ -108,6 +108,7 @@ void AStarParams::Validate() const {
   CheckRange("unknown_cost", unknown_cost, 0.0, 100.0);
   CheckRange("goal_tolerance_m", goal_tolerance_m, 0.0, 100.0);
   CheckRange("max_expansions", max_expansions, 0.0, 2.0e9);
+  CheckRange("start_turn_radius_m", start_turn_radius_m, 0.0, 50.0);
   ValidateNested("straddle", straddle);
   CheckThat(straddle.obstacle_cost < lethal_cost || !straddle.enabled(), "straddle.obstacle_cost",
             "must be below lethal_cost");
@@ -199,7 +200,7 @@ inline bool AStarPlanner::OpenQueue::Pop(HeapEntry* e) {
 
 AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
                                const Eigen::Vector2d& start_W, const Eigen::Vector2d& goal_W,
-                               const AStarParams& params) {
+                               const AStarParams& params, const PlanInputs& inputs) {
   ROVER_DEMAND(params.lethal_cost >= 1.0 && params.cost_weight >= 0.0 &&
                params.inflation_radius_m >= 0.0 && params.goal_tolerance_m >= 0.0);
   AStarResult result;
@@ -216,10 +217,12 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
   float max_factor = 1.0f;
   double min_factor = ComputeFactors(map, layer, params, &factor_, &clearance2, &max_factor);
   const int start = map.Index(*start_cell);
-  if (params.straddle.enabled())
-    masks_ = StraddleMasks(map, layer, params.lethal_cost, params.straddle);
-  else
+  if (!params.straddle.enabled())
     masks_.clear();
+  else if (inputs.straddle_masks && inputs.straddle_masks->size() == factor_.size())
+    masks_ = *inputs.straddle_masks;
+  else
+    masks_ = StraddleMasks(map, layer, params.lethal_cost, params.straddle);
   const bool straddle = !masks_.empty();
   if (factor_[start] < 0.0f) {
     const float raw = RawFactor(map.layer(layer)[start], params);
@@ -356,7 +359,13 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
   // neighbours: east, west, north, south, then NE, SE, NW, SW
   static constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
   static constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
-  static constexpr int kBin[8] = {0, 0, 4, 4, 2, 6, 6, 2};  // StraddleHeadingBin of (kDx, kDy)
+  static constexpr int kBin[8] = {0, 0, 4, 4, 2, 6, 6, 2};      // StraddleHeadingBin of (kDx, kDy)
+  static constexpr int kCompass[8] = {0, 4, 2, 6, 1, 7, 3, 5};  // (kDx, kDy) in 45° steps
+  unsigned start_blocked_moves = 0;
+  for (int k = 0; k < 8; ++k)
+    if (inputs.start_blocked_directions & (1u << kCompass[k])) start_blocked_moves |= 1u << k;
+  const double turn_cells = params.start_turn_radius_m / res;
+  const double start_turn_cells2 = turn_cells * turn_cells;
   int offset[8];
   for (int k = 0; k < 8; ++k) offset[k] = kDy[k] * w + kDx[k];
   const double step_len[2] = {res, res * kSqrt2};
@@ -401,6 +410,10 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
       const unsigned mask_i = i != pstart ? pm[i] : 0u;
       for (int k = 0; k < 8; ++k)
         if ((mask_i | pm[i + offset[k]]) & (1u << kBin[k])) moves &= ~(1u << k);
+    }
+    if (start_blocked_moves != 0) {
+      const int dx = px - pstart % w, dy = py - pstart / w;
+      if (dx * dx + dy * dy <= start_turn_cells2) moves &= ~start_blocked_moves;
     }
     for (; moves != 0; moves &= moves - 1) {
       const int k = std::countr_zero(moves);

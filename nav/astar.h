@@ -68,6 +68,9 @@ struct AStarParams {
   /// rover can back away instead of reporting kStartBlocked.
   bool escape_inflation_at_start{true};
   int max_expansions{0};  ///< 0 = unlimited; else the search gives up (kNoPath)
+  /// PlanInputs::start_blocked_directions hold for steps out of cells this close to the start,
+  /// 0..50 m (the rover turns on the spot where it stands, and pure pursuit aims this far on).
+  double start_turn_radius_m{1.0};
   /// Obstacles the rover may straddle (off by default): a step into a cell is allowed only when
   /// the wheel tracks along the step's direction are clear at both ends (nav/straddle.h; the
   /// start cell is exempt: the rover is already there).
@@ -86,6 +89,7 @@ struct AStarParams {
     a->Visit("goal_tolerance_m", &goal_tolerance_m);
     a->Visit("escape_inflation_at_start", &escape_inflation_at_start);
     a->Visit("max_expansions", &max_expansions);
+    a->Visit("start_turn_radius_m", &start_turn_radius_m);
     a->Visit("straddle", &straddle);
   }
   /// @throws std::invalid_argument naming the field.
@@ -109,6 +113,19 @@ inline constexpr std::array<std::pair<PlanStatus, const char*>, 5> kPlanStatusNa
 inline constexpr const auto& EnumNames(PlanStatus) { return kPlanStatusNames; }
 inline const char* ToString(PlanStatus s) { return kPlanStatusNames[static_cast<int>(s)].second; }
 
+/// What one Plan() call knows beyond the map and the parameters.
+struct PlanInputs {
+  /// Directions the rover cannot set off in from where it stands: bit c forbids steps toward
+  /// c·45° counter-clockwise from +x out of cells within start_turn_radius_m of the start
+  /// (nav/motion_check.h BlockedTurnDirections: the turn to them sweeps a wheel over an
+  /// obstacle). 0 = none.
+  std::uint8_t start_blocked_directions{0};
+  /// StraddleMasks(map, layer, lethal_cost, straddle) computed already by the caller for this
+  /// very map and these parameters (the mode's path check needs them too); nullptr: Plan()
+  /// computes them.
+  const std::vector<std::uint8_t>* straddle_masks{nullptr};
+};
+
 struct AStarResult {
   PlanStatus status{PlanStatus::kNoPath};
   std::vector<Eigen::Vector2i> cells;  ///< start cell … goal cell (empty unless kFound)
@@ -131,7 +148,8 @@ class AStarPlanner {
   /// pessimistically, so the path heads for the border nearest the goal.
   /// @pre params.Validate() passes (demanded through a cheap check); map has `layer`.
   AStarResult Plan(const GridMap& map, const std::string& layer, const Eigen::Vector2d& start_W,
-                   const Eigen::Vector2d& goal_W, const AStarParams& params);
+                   const Eigen::Vector2d& goal_W, const AStarParams& params,
+                   const PlanInputs& inputs = {});
 
   /// The per-cell step factors of the last Plan(): < 0 blocked, else the factor (see above).
   const std::vector<float>& factors() const { return factor_; }

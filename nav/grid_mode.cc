@@ -126,7 +126,13 @@ ModeOutput GridMode::Step(const ModeInput& in) {
 
   // plan on the local map; keep the current path if the attempt fails
   if (out.replan_reason != ReplanReason::kNone && in.local_map) {
-    last_plan_ = planner_.Plan(*in.local_map, "cost", p, in.waypoint_W, params_.astar);
+    PlanInputs inputs;
+    inputs.straddle_masks = &masks_;
+    // set off only where the rover can turn to without sweeping a wheel over an obstacle
+    if (params_.check_motion)
+      inputs.start_blocked_directions = BlockedTurnDirections(
+          *in.local_map, "cost", params_.astar.straddle, in.X_WR, params_.motion_check);
+    last_plan_ = planner_.Plan(*in.local_map, "cost", p, in.waypoint_W, params_.astar, inputs);
     out.plan_status = last_plan_.status;
     if (last_plan_.status == PlanStatus::kFound) {
       path_ = last_plan_.path_W;
@@ -163,9 +169,18 @@ ModeOutput GridMode::Step(const ModeInput& in) {
   out.cmd = pursuit.cmd;
   out.status = ModeStatus::kFollowing;
   if (!pursuit.goal_reached) {
-    const SafeChoice safe = SafeCommand(in, pursuit, pp);
+    const SafeChoice safe = SafeCommand(in, pursuit);
     out.motion_blocked_at_W = safe.blocked_at_W;
     out.motion_fallback = safe.fallback;
+    if (!safe.cmd) {
+      // the turn the path needs here is not clear: stop, and plan again from here at once
+      out.cmd = {};
+      own_plan_ = false;
+      last_failure_s_.reset();
+      out.has_own_plan = false;
+      out.status = ModeStatus::kNoPath;
+      return out;
+    }
     out.cmd = *safe.cmd;
   }
   if (pursuit.goal_reached) {
@@ -176,27 +191,30 @@ ModeOutput GridMode::Step(const ModeInput& in) {
   return out;
 }
 
-GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursuitOutput& pursuit,
-                                           const PurePursuitParams& pp) {
+GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursuitOutput& pursuit) {
   SafeChoice choice;
   choice.cmd = pursuit.cmd;
   if (!params_.check_motion || !in.local_map || !params_.astar.straddle.enabled() ||
       !pursuit.rotating_in_place)
     return choice;
-  // a turn on the spot: the whole turn to the carrot's bearing must be clear (a turn stopped
-  // half-way leaves the rover no better placed); else the arc pure pursuit drives without it,
-  // which swings the wheels less far sideways
+  // a turn on the spot starts from standstill: a rover still rolling would skid on past the
+  // place the turn was checked at
+  if (std::abs(in.speed_mps) > params_.motion_check.max_turn_start_speed_mps) {
+    choice.cmd = DriveCommand{};
+    choice.fallback = "settle";
+    return choice;
+  }
+  // the whole turn to the carrot's bearing must be clear (a turn stopped half-way leaves the
+  // rover no better placed); else stop and plan again from here, where the planner knows which
+  // directions the rover can turn to (PlanInputs::start_blocked_directions)
   const double rate = std::max(1e-3, std::abs(pursuit.cmd.omega_radps));
   const double turn_s = std::min(std::abs(pursuit.heading_error_rad) / rate, 30.0);
   Eigen::Vector2d blocking;
   if (CommandClear(*in.local_map, "cost", params_.astar.straddle, in.X_WR, pursuit.cmd, turn_s,
                    params_.motion_check, &blocking))
     return choice;
-  PurePursuitParams arc = pp;
-  arc.rotate_min_angle_rad = 0.0;
-  PurePursuitState scratch = pursuit_;
-  choice.cmd = PurePursuitStep(in.X_WR, path_, params_.speed_mps, in.speed_mps, arc, &scratch).cmd;
-  choice.fallback = "arc";
+  choice.cmd.reset();
+  choice.fallback = "replan";
   choice.blocked_at_W = blocking;
   return choice;
 }

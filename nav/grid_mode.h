@@ -34,7 +34,8 @@ struct GridModeParams {
   /// Stop when the path is blocked within this distance and no new plan exists, 0..50 m.
   double stop_distance_m{2.0};
   /// Check a turn on the spot over the whole turn (nav/motion_check.h): one that sweeps a wheel
-  /// track over a straddle or lethal cell is refused, and the rover drives pure pursuit's arc.
+  /// track over a straddle or lethal cell is refused, and the rover stops and plans again from
+  /// where it stands, setting off only in directions it can turn to.
   bool check_motion{true};
   MotionCheckParams motion_check;
 
@@ -88,10 +89,10 @@ class GridMode final : public NavigationMode {
     std::string fallback;  ///< empty when the pursuit command itself is sent
     std::optional<Eigen::Vector2d> blocked_at_W;
   };
-  /// The command to send: `pursuit`'s, unless it is a turn on the spot that CommandClear refuses;
-  /// then the arc pure pursuit gives without turning on the spot.
-  SafeChoice SafeCommand(const ModeInput& in, const PurePursuitOutput& pursuit,
-                         const PurePursuitParams& pp);
+  /// The command to send: `pursuit`'s, unless it is a turn on the spot while the rover still
+  /// rolls (then a stop first: "settle") or one that CommandClear refuses (then nullopt:
+  /// "replan").
+  SafeChoice SafeCommand(const ModeInput& in, const PurePursuitOutput& pursuit);
   ReplanReason Trigger(const ModeInput& in, const PathState& state) const;
 
   Mode mode_;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "nav/pose2.h"
 #include "nav/straddle.h"
@@ -13,6 +14,7 @@ void MotionCheckParams::Validate() const {
   CheckRange("horizon_s", horizon_s, 1e-3, 30.0);
   CheckRange("dt_s", dt_s, 1e-3, 1.0);
   CheckRange("max_yaw_step_rad", max_yaw_step_rad, 1e-3, 1.0);
+  CheckRange("max_turn_start_speed_mps", max_turn_start_speed_mps, 0.0, 5.0);
 }
 
 std::vector<Eigen::Isometry2d> ProjectCommand(const Eigen::Isometry2d& X_WR,
@@ -49,6 +51,30 @@ bool CommandClear(const GridMap& map, const std::string& layer, const StraddlePa
   for (const auto& X : ProjectCommand(X_WR, cmd, duration_s, params))
     if (!TracksClearAt(map, layer, tracks, X, blocking_W)) return false;
   return true;
+}
+
+std::uint8_t BlockedTurnDirections(const GridMap& map, const std::string& layer,
+                                   const StraddleParams& tracks, const Eigen::Isometry2d& X_WR,
+                                   const MotionCheckParams& params) {
+  if (!tracks.enabled() || !TracksClearAt(map, layer, tracks, X_WR)) return 0;
+  const double yaw0 = Yaw(X_WR);
+  const Eigen::Vector2d p = X_WR.translation();
+  const double step = 0.5 * params.max_yaw_step_rad;
+  const int n = static_cast<int>(std::ceil(std::numbers::pi / step));
+  std::uint8_t blocked = 0;
+  for (int k = 0; k < 8; ++k) {
+    const double target = k * std::numbers::pi / 4.0;
+    const double delta = std::remainder(target - yaw0, 2.0 * std::numbers::pi);
+    const int samples = std::min(n, static_cast<int>(std::ceil(std::abs(delta) / step)));
+    for (int i = 1; i <= samples; ++i) {
+      const double yaw = yaw0 + delta * i / samples;
+      if (!TracksClearAt(map, layer, tracks, MakePose2(p.x(), p.y(), yaw))) {
+        blocked = static_cast<std::uint8_t>(blocked | (1u << k));
+        break;
+      }
+    }
+  }
+  return blocked == 0xff ? 0 : blocked;
 }
 
 }  // namespace rover::nav

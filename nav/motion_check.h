@@ -11,6 +11,7 @@
 /// heading on the map they plan on (the planner's heading-bin masks are 22.5° coarse: a wheel
 /// 1.9 m out moves 0.37 m across a bin).
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -26,12 +27,15 @@ struct MotionCheckParams {
   /// Heading change between projected poses at most this (a turn on the spot is sampled finer
   /// than dt_s allows at a fast yaw rate), (0, 1] rad; a heading bin is 0.39 rad wide.
   double max_yaw_step_rad{0.1};
+  /// A turn on the spot begins only below this speed (the rover stops first), [0, 5] m/s.
+  double max_turn_start_speed_mps{0.05};
 
   template <class A>
   void Serialize(A* a) {
     a->Visit("horizon_s", &horizon_s);
     a->Visit("dt_s", &dt_s);
     a->Visit("max_yaw_step_rad", &max_yaw_step_rad);
+    a->Visit("max_turn_start_speed_mps", &max_turn_start_speed_mps);
   }
   void Validate() const;  ///< throws std::invalid_argument naming the field
 };
@@ -51,5 +55,14 @@ std::vector<Eigen::Isometry2d> ProjectCommand(const Eigen::Isometry2d& X_WR,
 bool CommandClear(const GridMap& map, const std::string& layer, const StraddleParams& tracks,
                   const Eigen::Isometry2d& X_WR, const DriveCommand& cmd, double duration_s,
                   const MotionCheckParams& params, Eigen::Vector2d* blocking_W = nullptr);
+
+/// The eight grid directions (bit k: k·45° counter-clockwise from +x) a rover at X_WR cannot
+/// turn to on the spot, the shorter way, without sweeping a track over a cell TracksClearAt
+/// refuses (the headings sampled every max_yaw_step_rad / 2). 0 when the pose's own tracks are
+/// blocked already (nothing to judge by) and when every direction is: the planner then plans
+/// as if unconstrained, rather than not at all.
+std::uint8_t BlockedTurnDirections(const GridMap& map, const std::string& layer,
+                                   const StraddleParams& tracks, const Eigen::Isometry2d& X_WR,
+                                   const MotionCheckParams& params);
 
 }  // namespace rover::nav

@@ -81,7 +81,8 @@ struct ModeOutput {
   bool following_adopted{false};  ///< driving the previous mode's path
   double cross_track_m{0.0};
   /// The motion check (nav/motion_check.h) refused the pursuit command: the cell under a wheel
-  /// that refused it, and the fallback sent instead ("arc").
+  /// that refused it, and what the mode did instead ("settle": stopped before a turn on the
+  /// spot; "replan": stopped, the turn is not clear).
   std::optional<Eigen::Vector2d> motion_blocked_at_W;
   std::string motion_fallback;
 };

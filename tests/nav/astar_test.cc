@@ -545,3 +545,35 @@ TEST_CASE("An inflation band keeps A* paths off obstacles where there is room") 
   for (int iy = 62; iy < 100; ++iy) gap.at("cost", {100, iy}) = 100.0f;  // gap y 4.9 .. 6.2
   CHECK(PlanAStar(gap, "cost", start, goal, p).status == PlanStatus::kFound);
 }
+
+namespace {
+
+TEST_CASE("A* sets off only in directions not blocked at the start, within the turn radius") {
+  GridMap map({0.0, 0.0}, 0.1, 100, 100);
+  map.AddLayer("cost", 0.0f);
+  AStarParams params;
+  params.cost_model = CostModel::kBinary;
+  params.start_turn_radius_m = 1.0;
+  AStarPlanner planner;
+  const Eigen::Vector2d start(2.05, 5.05), goal(8.05, 5.05);
+  // unconstrained: straight east
+  const auto free = planner.Plan(map, "cost", start, goal, params);
+  REQUIRE(free.status == PlanStatus::kFound);
+  CHECK(free.cost == doctest::Approx(6.0).epsilon(1e-9));
+  // east, north-east and south-east forbidden near the start: the path leaves north or south
+  // first, and within 1 m of the start it never steps eastward
+  rover::nav::PlanInputs inputs;
+  inputs.start_blocked_directions = (1u << 0) | (1u << 1) | (1u << 7);
+  const auto bent = planner.Plan(map, "cost", start, goal, params, inputs);
+  REQUIRE(bent.status == PlanStatus::kFound);
+  CHECK(bent.cost > 6.0 + 0.5);
+  for (std::size_t i = 1; i < bent.cells.size(); ++i) {
+    const Eigen::Vector2i from = bent.cells[i - 1], step = bent.cells[i] - from;
+    const double d = (map.CenterOf(from) - map.CenterOf(bent.cells[0])).norm();
+    if (d <= 1.0 + 1e-9) CHECK(step.x() <= 0);
+  }
+  // the rest of the path is free again: it ends at the goal
+  CHECK(bent.cells.back() == *map.CellOf(goal));
+}
+
+}  // namespace

@@ -88,3 +88,27 @@ TEST_CASE("MotionCheckParams::Validate names the bad field") {
 
 }  // namespace
 }  // namespace rover::nav
+
+namespace rover::nav {
+namespace {
+
+TEST_CASE("Turn directions that swing a wheel over a rock are blocked, the others are free") {
+  // a rock 2.24 m away behind and to the right (bearing −153°): a track covers it at bearings
+  // of 41–51° and 129–139° either side, so turning right by 45° sweeps it in (bearing −108°),
+  // turning left by 45° takes it round behind (bearing 162°)
+  const Eigen::Vector2d p(10.0, 10.0);
+  const GridMap map = MapWithRock(p + Eigen::Vector2d(-2.0, -1.0));
+  const std::uint8_t blocked =
+      BlockedTurnDirections(map, "cost", Rover(), MakePose2(p.x(), p.y(), 0.0), {});
+  CHECK((blocked & 1u) == 0);         // straight on: no turn
+  CHECK((blocked & (1u << 1)) == 0);  // 45° left
+  CHECK((blocked & (1u << 7)) != 0);  // 45° right
+  CHECK((blocked & (1u << 2)) != 0);  // 90° left crosses the band at 129–139°
+  // nothing on the map: nothing blocked
+  GridMap empty({0.0, 0.0}, 0.1, 200, 200);
+  empty.AddLayer("cost", 0.0f);
+  CHECK(BlockedTurnDirections(empty, "cost", Rover(), MakePose2(10, 10, 0.3), {}) == 0);
+}
+
+}  // namespace
+}  // namespace rover::nav
