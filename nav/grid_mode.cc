@@ -129,10 +129,14 @@ ModeOutput GridMode::Step(const ModeInput& in) {
     PlanInputs inputs;
     inputs.straddle_masks = &masks_;
     // set off only where the rover can turn to without sweeping a wheel over an obstacle
-    if (params_.check_motion)
+    if (params_.check_motion && params_.constrain_start_turns)
       inputs.start_blocked_directions = BlockedTurnDirections(
           *in.local_map, "cost", params_.astar.straddle, in.X_WR, params_.motion_check);
     last_plan_ = planner_.Plan(*in.local_map, "cost", p, in.waypoint_W, params_.astar, inputs);
+    if (last_plan_.status == PlanStatus::kNoPath && inputs.start_blocked_directions != 0) {
+      inputs.start_blocked_directions = 0;
+      last_plan_ = planner_.Plan(*in.local_map, "cost", p, in.waypoint_W, params_.astar, inputs);
+    }
     out.plan_status = last_plan_.status;
     if (last_plan_.status == PlanStatus::kFound) {
       path_ = last_plan_.path_W;

@@ -37,6 +37,9 @@ struct GridModeParams {
   /// track over a straddle or lethal cell is refused, and the rover stops and plans again from
   /// where it stands, setting off only in directions it can turn to.
   bool check_motion{true};
+  /// With check_motion: plan to set off only in directions the rover can turn to on the spot
+  /// (PlanInputs::start_blocked_directions); when no such plan exists, plan without it.
+  bool constrain_start_turns{true};
   MotionCheckParams motion_check;
 
   template <class A>
@@ -51,6 +54,7 @@ struct GridModeParams {
     a->Visit("horizon_replan_m", &horizon_replan_m);
     a->Visit("stop_distance_m", &stop_distance_m);
     a->Visit("check_motion", &check_motion);
+    a->Visit("constrain_start_turns", &constrain_start_turns);
     a->Visit("motion_check", &motion_check);
   }
   void Validate() const;  ///< names nested fields ("astar.cost_weight")
