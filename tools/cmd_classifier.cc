@@ -519,8 +519,8 @@ int Train(const ParsedArgs& a) {
   if (!validation.empty()) {
     perception::ImageTrainParams params = spec.forest;
     if (a.Has("--validate-only")) params.regression_trees = 1;  // only the class is scored
-    const perception::ImageClassifier held =
-        perception::ImageClassifier::Train(fit_part, params, spec.name);
+    const perception::ImageClassifier held = perception::ImageClassifier::Train(
+        fit_part, params, spec.name, /*variable_importance=*/a.Has("--validate-only"));
     meta["validation"] = Evaluate(held, validation, nullptr, "validation");
     std::printf("validation (%zu images of %d scenes, fitted on %zu): accuracy %.3f\n%s%s",
                 validation.size(), spec.train_scenes / spec.validation_every, fit_part.size(),

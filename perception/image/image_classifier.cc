@@ -91,6 +91,7 @@ void ImageTrainParams::Validate() const {
   nav::CheckRange("regression_trees", regression_trees, 1, 2000);
   nav::CheckRange("regression_max_depth", regression_max_depth, 1, 64);
   nav::CheckRange("regression_min_sample_count", regression_min_sample_count, 1, 1000);
+  nav::CheckRange("regression_active_var_count", regression_active_var_count, 0, 100000);
 }
 
 ImageClassifier::ImageClassifier() = default;
@@ -99,7 +100,8 @@ ImageClassifier::ImageClassifier(ImageClassifier&&) noexcept = default;
 ImageClassifier& ImageClassifier::operator=(ImageClassifier&&) noexcept = default;
 
 ImageClassifier ImageClassifier::Train(const std::vector<ImageSample>& samples,
-                                       const ImageTrainParams& params, const std::string& name) {
+                                       const ImageTrainParams& params, const std::string& name,
+                                       bool variable_importance) {
   params.Validate();
   if (samples.empty()) throw std::invalid_argument("training: no samples");
   if (name.empty()) throw std::invalid_argument("training: the model needs a name");
@@ -132,21 +134,29 @@ ImageClassifier ImageClassifier::Train(const std::vector<ImageSample>& samples,
   const int active = params.active_var_count > 0
                          ? params.active_var_count
                          : std::max(1, static_cast<int>(std::lround(std::sqrt(d))));
-  out.forests_->cls =
-      MakeForest(params.trees, params.max_depth, params.min_sample_count, active, true);
+  out.forests_->cls = MakeForest(params.trees, params.max_depth, params.min_sample_count, active,
+                                 variable_importance);
   out.forests_->cls->train(cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, label));
+  const int regression_active = params.regression_active_var_count > 0
+                                    ? std::min(params.regression_active_var_count, d)
+                                    : std::max(1, d / 3);
   out.forests_->rock = MakeForest(params.regression_trees, params.regression_max_depth,
-                                  params.regression_min_sample_count, std::max(1, d / 3));
+                                  params.regression_min_sample_count, regression_active);
   out.forests_->rock->train(cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, rock));
   out.forests_->slope = MakeForest(params.regression_trees, params.regression_max_depth,
-                                   params.regression_min_sample_count, std::max(1, d / 3));
+                                   params.regression_min_sample_count, regression_active);
   out.forests_->slope->train(cv::ml::TrainData::create(x, cv::ml::ROW_SAMPLE, slope));
   return out;
 }
 
 std::vector<float> ImageClassifier::ClassVariableImportance() const {
   if (!forests_) return {};
-  const cv::Mat m = forests_->cls->getVarImportance();
+  cv::Mat m;
+  try {
+    m = forests_->cls->getVarImportance();
+  } catch (const cv::Exception&) {
+    return {};  // trained without importance
+  }
   if (m.empty()) return {};
   cv::Mat f;
   m.convertTo(f, CV_32F);

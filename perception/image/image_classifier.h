@@ -33,6 +33,7 @@ struct ImageTrainParams {
   int regression_trees{80};            ///< size of each regression forest, 1..2000
   int regression_max_depth{12};        ///< 1..64 (shallower than the class forest: smaller files)
   int regression_min_sample_count{5};  ///< 1..1000
+  int regression_active_var_count{0};  ///< features tried per split; 0 = a third of them
 
   template <class A>
   void Serialize(A* a) {
@@ -43,6 +44,7 @@ struct ImageTrainParams {
     a->Visit("regression_trees", &regression_trees);
     a->Visit("regression_max_depth", &regression_max_depth);
     a->Visit("regression_min_sample_count", &regression_min_sample_count);
+    a->Visit("regression_active_var_count", &regression_active_var_count);
   }
   void Validate() const;  ///< throws std::invalid_argument naming the field
 };
@@ -54,10 +56,13 @@ class ImageClassifier {
   ImageClassifier(ImageClassifier&&) noexcept;
   ImageClassifier& operator=(ImageClassifier&&) noexcept;
 
-  /// Trains the three forests. @throws std::invalid_argument for an empty set, inconsistent
-  /// feature lengths or fewer than two classes present.
+  /// Trains the three forests; `variable_importance` also computes the class forest's
+  /// permutation importance (for ClassVariableImportance(); it multiplies the fitting time).
+  /// @throws std::invalid_argument for an empty set, inconsistent feature lengths or fewer than
+  /// two classes present.
   static ImageClassifier Train(const std::vector<ImageSample>& samples,
-                               const ImageTrainParams& params, const std::string& name);
+                               const ImageTrainParams& params, const std::string& name,
+                               bool variable_importance = false);
 
   /// Loads a model directory. @throws std::runtime_error "dir/file: what is wrong" for a missing,
   /// corrupt or incompatible model.
@@ -71,7 +76,8 @@ class ImageClassifier {
   /// The same on precomputed features. @pre features.size() == ImageFeatureCount().
   TerrainAssessment ClassifyFeatures(const std::vector<float>& features) const;
 
-  /// The class forest's permutation importance of each feature (empty for a loaded model).
+  /// The class forest's permutation importance of each feature (empty for a loaded model or one
+  /// trained without `variable_importance`).
   std::vector<float> ClassVariableImportance() const;
 
   const std::string& name() const { return name_; }

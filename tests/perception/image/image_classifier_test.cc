@@ -115,7 +115,7 @@ TEST_CASE("Invalid or tiny images are rejected with the reason") {
 }
 
 TEST_CASE("A forest trained on the three synthetic cues classifies held-out pictures") {
-  // 946 luminance features: two dozen pictures per class for 30 trees to find the cues
+  // ~1000 luminance features: two dozen pictures per class for 30 trees to find the cues
   const ImageClassifier model = ImageClassifier::Train(Samples(24, 1000), SmallForest(), "synth");
   int right = 0, total = 0;
   double rock_rocky = 0, rock_other = 0, slope_ch = 0, slope_other = 0;
