@@ -161,6 +161,7 @@ GridMap MapServer::Window(const Eigen::Vector2d& center_W, double size_m, double
         v = static_cast<float>(params_.safe_straddle_cost);
       else if (mode == Mode::kSafe && Known(v))
         v = v >= params_.safe_obstacle_cost ? kLethalCost : kFreeCost;
+      if (params_.outside_lethal && !map_.CellOf(window.CenterOf({ix, iy}))) v = kLethalCost;
       out[window.Index(ix, iy)] = Known(v) ? v : kUnknownCost;
     }
   return window;

@@ -50,6 +50,10 @@ struct MapServerParams {
   double path_check_period_s{1.0};  ///< the path check runs at most this often, 0.01..60 s
   double check_radius_m{0.0};       ///< footprint half-width checked around the path, 0..20 m
   double waypoint_reached_m{2.0};   ///< a waypoint is passed within this distance, 0.1..50 m
+  /// Window cells whose centre lies outside the global map are lethal: the mission area (the
+  /// scene) ends there, and a rover that plans across its edge drives off the terrain (a
+  /// keep-out zone, as Nav2's keepout filter). false: unknown, as cells never observed.
+  bool outside_lethal{true};
 
   template <class A>
   void Serialize(A* a) {
@@ -59,6 +63,7 @@ struct MapServerParams {
     a->Visit("path_check_period_s", &path_check_period_s);
     a->Visit("check_radius_m", &check_radius_m);
     a->Visit("waypoint_reached_m", &waypoint_reached_m);
+    a->Visit("outside_lethal", &outside_lethal);
   }
   void Validate() const;  ///< throws std::invalid_argument naming the field
 };

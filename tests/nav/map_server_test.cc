@@ -154,10 +154,19 @@ TEST_CASE("Map server windows are binarised for the safe mode and costs for the 
   CHECK(safe.at("cost", *safe.CellOf({5.75, 5.25})) == rover::nav::kUnknownCost);
   CHECK(cons.at("cost", *cons.CellOf({5.25, 5.25})) == 70.0f);
   CHECK(cons.at("cost", *cons.CellOf({4.25, 4.25})) == 30.0f);
-  // off the global map: unknown; a coarser window takes the maximum it covers
+  // off the global map: lethal (the mission area ends), or unknown when configured so; a
+  // coarser window takes the maximum it covers
   const GridMap edge = server.Window({0.0, 0.0}, 2.0, 0.5, Mode::kConservative);
-  CHECK(edge.at("cost", {0, 0}) == rover::nav::kUnknownCost);
+  CHECK(edge.at("cost", {0, 0}) == rover::nav::kLethalCost);
+  CHECK(edge.at("cost", {1, 1}) == rover::nav::kLethalCost);
+  CHECK(edge.at("cost", {2, 2}) == 30.0f);  // the first cell inside
   CHECK(edge.at("cost", {3, 3}) == 30.0f);
+  rover::nav::MapServerParams open_edge;
+  open_edge.outside_lethal = false;
+  MapServer unfenced({0, 0}, 0.5, 20, 20, open_edge);
+  unfenced.Merge(local, "cost", Mode::kConservative, 0.0);
+  CHECK(unfenced.Window({0.0, 0.0}, 2.0, 0.5, Mode::kConservative).at("cost", {0, 0}) ==
+        rover::nav::kUnknownCost);
   const GridMap coarse = server.Window({5.0, 5.0}, 2.0, 1.0, Mode::kConservative);
   CHECK(coarse.at("cost", *coarse.CellOf({5.25, 5.25})) == 70.0f);
 }
