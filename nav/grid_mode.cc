@@ -173,7 +173,7 @@ ModeOutput GridMode::Step(const ModeInput& in) {
   out.cmd = pursuit.cmd;
   out.status = ModeStatus::kFollowing;
   if (!pursuit.goal_reached) {
-    const SafeChoice safe = SafeCommand(in, pursuit);
+    const SafeChoice safe = SafeCommand(in, pursuit, pp);
     out.motion_blocked_at_W = safe.blocked_at_W;
     out.motion_fallback = safe.fallback;
     if (!safe.cmd) {
@@ -195,7 +195,8 @@ ModeOutput GridMode::Step(const ModeInput& in) {
   return out;
 }
 
-GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursuitOutput& pursuit) {
+GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursuitOutput& pursuit,
+                                           const PurePursuitParams& pp) {
   SafeChoice choice;
   choice.cmd = pursuit.cmd;
   if (!params_.check_motion || !in.local_map || !params_.astar.straddle.enabled() ||
@@ -214,12 +215,26 @@ GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursui
   const double rate = std::max(1e-3, std::abs(pursuit.cmd.omega_radps));
   const double turn_s = std::min(std::abs(pursuit.heading_error_rad) / rate, 30.0);
   Eigen::Vector2d blocking;
-  if (CommandClear(*in.local_map, "cost", params_.astar.straddle, in.X_WR, pursuit.cmd, turn_s,
-                   params_.motion_check, &blocking))
+  if (!CommandClear(*in.local_map, "cost", params_.astar.straddle, in.X_WR, pursuit.cmd, turn_s,
+                    params_.motion_check, &blocking)) {
+    choice.cmd.reset();
+    choice.fallback = "replan";
+    choice.blocked_at_W = blocking;
     return choice;
-  choice.cmd.reset();
-  choice.fallback = "replan";
-  choice.blocked_at_W = blocking;
+  }
+  // the turn would swing a wheel over ground never observed (a blind spot near the rover, or a
+  // map just started after a mode switch): arc instead, the wheels following the front ones
+  // over ground the sensors ahead have seen
+  if (!CommandClear(*in.local_map, "cost", params_.astar.straddle, in.X_WR, pursuit.cmd, turn_s,
+                    params_.motion_check, &blocking, /*unknown_blocks=*/true)) {
+    PurePursuitParams arc = pp;
+    arc.rotate_min_angle_rad = 0.0;
+    PurePursuitState scratch = pursuit_;
+    choice.cmd =
+        PurePursuitStep(in.X_WR, path_, params_.speed_mps, in.speed_mps, arc, &scratch).cmd;
+    choice.fallback = "arc_unobserved";
+    choice.blocked_at_W = blocking;
+  }
   return choice;
 }
 

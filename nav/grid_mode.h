@@ -94,9 +94,10 @@ class GridMode final : public NavigationMode {
     std::optional<Eigen::Vector2d> blocked_at_W;
   };
   /// The command to send: `pursuit`'s, unless it is a turn on the spot while the rover still
-  /// rolls (then a stop first: "settle") or one that CommandClear refuses (then nullopt:
-  /// "replan").
-  SafeChoice SafeCommand(const ModeInput& in, const PurePursuitOutput& pursuit);
+  /// rolls (then a stop first: "settle"), one that CommandClear refuses (then nullopt:
+  /// "replan"), or one over unobserved ground (then pure pursuit's arc: "arc_unobserved").
+  SafeChoice SafeCommand(const ModeInput& in, const PurePursuitOutput& pursuit,
+                         const PurePursuitParams& pp);
   ReplanReason Trigger(const ModeInput& in, const PathState& state) const;
 
   Mode mode_;

@@ -45,11 +45,13 @@ std::vector<Eigen::Isometry2d> ProjectCommand(const Eigen::Isometry2d& X_WR,
 
 bool CommandClear(const GridMap& map, const std::string& layer, const StraddleParams& tracks,
                   const Eigen::Isometry2d& X_WR, const DriveCommand& cmd, double duration_s,
-                  const MotionCheckParams& params, Eigen::Vector2d* blocking_W) {
+                  const MotionCheckParams& params, Eigen::Vector2d* blocking_W,
+                  bool unknown_blocks) {
   if (!tracks.enabled()) return true;
   if (!TracksClearAt(map, layer, tracks, X_WR)) return true;
   for (const auto& X : ProjectCommand(X_WR, cmd, duration_s, params))
-    if (!TracksClearAt(map, layer, tracks, X, blocking_W)) return false;
+    if (!TracksClearAt(map, layer, tracks, X, blocking_W, unknown_blocks ? &X_WR : nullptr))
+      return false;
   return true;
 }
 

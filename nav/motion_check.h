@@ -52,9 +52,13 @@ std::vector<Eigen::Isometry2d> ProjectCommand(const Eigen::Isometry2d& X_WR,
 /// blocked: the map then shows something under a wheel that the rover stands beside or on, and
 /// refusing every motion would leave it there (the planner's start exemption, for the same
 /// reason). `blocking_W`, when given and the command is refused, receives the blocking cell.
+/// With `unknown_blocks`, the tracks must also stay on observed cells, but for those under the
+/// rover at its start pose (a turn on the spot swings the rear wheels over ground no sensor has
+/// seen).
 bool CommandClear(const GridMap& map, const std::string& layer, const StraddleParams& tracks,
                   const Eigen::Isometry2d& X_WR, const DriveCommand& cmd, double duration_s,
-                  const MotionCheckParams& params, Eigen::Vector2d* blocking_W = nullptr);
+                  const MotionCheckParams& params, Eigen::Vector2d* blocking_W = nullptr,
+                  bool unknown_blocks = false);
 
 /// The eight grid directions (bit k: k·45° counter-clockwise from +x) a rover at X_WR cannot
 /// turn to on the spot, the shorter way, without sweeping a track over a cell TracksClearAt

@@ -82,7 +82,8 @@ struct ModeOutput {
   double cross_track_m{0.0};
   /// The motion check (nav/motion_check.h) refused the pursuit command: the cell under a wheel
   /// that refused it, and what the mode did instead ("settle": stopped before a turn on the
-  /// spot; "replan": stopped, the turn is not clear).
+  /// spot; "replan": stopped, the turn is not clear; "arc_unobserved": arced, the turn would
+  /// swing a wheel over unobserved ground).
   std::optional<Eigen::Vector2d> motion_blocked_at_W;
   std::string motion_fallback;
 };

@@ -83,8 +83,23 @@ bool TracksClear(const GridMap& map, const std::vector<std::uint8_t>& masks,
   return (masks[map.Index(*cell)] & (1u << StraddleHeadingBin(dx, dy))) == 0;
 }
 
+namespace {
+
+// is q (a cell centre) under a rover at X (from the outer edge of one track to the other's),
+// grown by e?
+bool UnderRover(const StraddleParams& p, const Eigen::Isometry2d& X, const Eigen::Vector2d& q,
+                double e) {
+  const Eigen::Vector2d d = q - X.translation();
+  const double along = d.dot(X.linear().col(0)), lateral = d.dot(X.linear().col(1));
+  return std::abs(along) <= 0.5 * p.length_m + e &&
+         std::abs(lateral) <= 0.5 * (p.track_m + p.wheel_width_m) + p.margin_m + e;
+}
+
+}  // namespace
+
 bool TracksClearAt(const GridMap& map, const std::string& layer, const StraddleParams& params,
-                   const Eigen::Isometry2d& X_WR, Eigen::Vector2d* blocking_W) {
+                   const Eigen::Isometry2d& X_WR, Eigen::Vector2d* blocking_W,
+                   const Eigen::Isometry2d* unknown_exempt_W) {
   if (!params.enabled()) return true;
   const auto& cost = map.layer(layer);
   const double res = map.resolution_m();
@@ -108,13 +123,14 @@ bool TracksClearAt(const GridMap& map, const std::string& layer, const StraddleP
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
         const float v = cost[y * map.size_x() + x];
-        if (v < params.obstacle_cost) continue;
+        const bool unknown = v < 0.0f;
+        if (unknown ? unknown_exempt_W == nullptr : v < params.obstacle_cost) continue;
         const Eigen::Vector2d q = map.origin_W() + res * Eigen::Vector2d(x + 0.5, y + 0.5);
         const Eigen::Vector2d d = q - centre;
-        if (std::abs(d.dot(ax)) <= half_length && std::abs(d.dot(ay)) <= half_width) {
-          if (blocking_W) *blocking_W = q;
-          return false;
-        }
+        if (std::abs(d.dot(ax)) > half_length || std::abs(d.dot(ay)) > half_width) continue;
+        if (unknown && UnderRover(params, *unknown_exempt_W, q, e)) continue;
+        if (blocking_W) *blocking_W = q;
+        return false;
       }
   }
   return true;

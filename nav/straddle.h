@@ -65,8 +65,11 @@ bool TracksClear(const GridMap& map, const std::vector<std::uint8_t>& masks,
 /// no cell of `layer` with cost >= params.obstacle_cost (lethal ones included) overlaps either
 /// track of a rover at X_WR. Cells off the map and unknown cells are clear. Costs about 400 cell
 /// reads for the default rover at 0.1 m; for checking a few poses, not a whole map.
-/// `blocking_W`, when given, receives the centre of the first cell found under a track.
+/// `blocking_W`, when given, receives the centre of the first cell found under a track. With
+/// `unknown_exempt_W`, unknown cells block too, except those under the rover at that pose
+/// (where it stands: its own footprint is the sensors' blind spot).
 bool TracksClearAt(const GridMap& map, const std::string& layer, const StraddleParams& params,
-                   const Eigen::Isometry2d& X_WR, Eigen::Vector2d* blocking_W = nullptr);
+                   const Eigen::Isometry2d& X_WR, Eigen::Vector2d* blocking_W = nullptr,
+                   const Eigen::Isometry2d* unknown_exempt_W = nullptr);
 
 }  // namespace rover::nav

@@ -112,3 +112,34 @@ TEST_CASE("Turn directions that swing a wheel over a rock are blocked, the other
 
 }  // namespace
 }  // namespace rover::nav
+
+namespace rover::nav {
+namespace {
+
+TEST_CASE(
+    "With unknown_blocks a turn over unobserved ground is refused, the rover's own spot not") {
+  GridMap map({0.0, 0.0}, 0.1, 200, 200);
+  map.AddLayer("cost", 0.0f);
+  const Eigen::Vector2d p(10.0, 10.0);
+  // the rover's own footprint is unobserved (the sensors' blind spot): that never blocks
+  for (int i = 0; i < map.num_cells(); ++i)
+    if ((map.CenterOf(map.CellOfIndex(i)) - p).norm() < 1.2) map.layer("cost")[i] = -1.0f;
+  const Eigen::Isometry2d X = MakePose2(p.x(), p.y(), 0.0);
+  DriveCommand turn;
+  turn.omega_radps = 0.3;
+  DriveCommand ahead;
+  ahead.v_mps = 0.5;
+  CHECK(CommandClear(map, "cost", Rover(), X, turn, 1.0 / 0.3, {}, nullptr, true));
+  // a patch of unknown ground where the rear left wheel swings to
+  const Eigen::Vector2d patch = p + Eigen::Vector2d(-1.9, 0.9);
+  for (int i = 0; i < map.num_cells(); ++i)
+    if ((map.CenterOf(map.CellOfIndex(i)) - patch).norm() < 0.3) map.layer("cost")[i] = -1.0f;
+  Eigen::Vector2d where;
+  CHECK_FALSE(CommandClear(map, "cost", Rover(), X, turn, 1.0 / 0.3, {}, &where, true));
+  CHECK((where - patch).norm() < 0.35);
+  CHECK(CommandClear(map, "cost", Rover(), X, turn, 1.0 / 0.3, {}));            // unknown ignored
+  CHECK(CommandClear(map, "cost", Rover(), X, ahead, 1.5, {}, nullptr, true));  // straight on
+}
+
+}  // namespace
+}  // namespace rover::nav
