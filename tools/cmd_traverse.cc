@@ -23,10 +23,12 @@ simulated time. --mode multi switches modes on the classifier's answers (default
 the onboard image model; 'vlm' when an endpoint is configured). Writes DIR (default
 runs/<scene>-<mode>-<seed>): metrics.json, config.json, trajectory.csv, events.jsonl, map.png
 and, with --save-frames, the camera frames; with --save-plans, plans/plan_<n>.png at each
-replan (the local window the planner saw, the new path, the rover and the waypoint).
+replan (the local window the planner saw, the new path, the rover and the waypoint) and
+plans/hazard_<n>.png at each hazard (the wheel tracks at the true and estimated poses).
 --pose truth hands navigation and perception the simulator's pose instead of the IMU +
-odometry estimate (an ablation; metrics and hazards always use the truth). Exit 0 on success, 1 when the run failed (hazard,
-stuck, no path, timeout), 2 on bad input.
+odometry estimate (an ablation; metrics and hazards always use the truth). --config FILE
+overrides any part of config.json (e.g. {"nav": {"safe": {"check_motion": false}}}).
+Exit 0 on success, 1 when the run failed (hazard, stuck, no path, timeout), 2 on bad input.
 
 examples:
   rover traverse flat --mode efficient --seed 1 --out runs/flat-efficient
