@@ -18,6 +18,7 @@ void GridModeParams::Validate() const {
   CheckRange("horizon_replan_m", horizon_replan_m, 0.0, 100.0);
   CheckRange("stop_distance_m", stop_distance_m, 0.0, 50.0);
   ValidateNested("motion_check", motion_check);
+  CheckRange("track_check_from_m", track_check_from_m, 0.0, 10.0);
 }
 
 GridModeParams SafeModeDefaults() {
@@ -79,9 +80,12 @@ GridMode::PathState GridMode::CheckOnMap(const GridMap& map, const Eigen::Vector
     const Eigen::Vector2d dir = i + 1 < path_.size() ? Eigen::Vector2d(path_[i + 1] - path_[i])
                                 : i > 0              ? Eigen::Vector2d(path_[i] - path_[i - 1])
                                                      : Eigen::Vector2d(1.0, 0.0);
-    const bool tracks_blocked = !TracksClear(map, masks, path_[i], dir.x(), dir.y());
-    if ((factors[idx] < 0.0f || tracks_blocked) && !s.blocked &&
-        (path_[i] - p_W).norm() > exempt_m) {
+    // the wheel tracks count from just ahead of the rover: a rock mapped late beside it is
+    // under a wheel within a metre, and the disc's exemption would let it drive on
+    const bool tracks_blocked = arc - here.arc_length_m > params_.track_check_from_m &&
+                                !TracksClear(map, masks, path_[i], dir.x(), dir.y());
+    const bool inflation_blocked = factors[idx] < 0.0f && (path_[i] - p_W).norm() > exempt_m;
+    if ((inflation_blocked || tracks_blocked) && !s.blocked) {
       s.blocked = true;
       s.blocked_arc_m = arc - here.arc_length_m;
     }

@@ -37,6 +37,10 @@ struct GridModeParams {
   /// track over a straddle or lethal cell is refused, and the rover stops and plans again from
   /// where it stands, setting off only in directions it can turn to.
   bool check_motion{true};
+  /// The path check tests the wheel tracks from this far ahead of the rover's projection on the
+  /// path (the inflation from one half-width out, so the rover can back out of a band),
+  /// 0..10 m.
+  double track_check_from_m{0.3};
   /// With check_motion: plan to set off only in directions the rover can turn to on the spot
   /// (PlanInputs::start_blocked_directions); when no such plan exists, plan without it.
   bool constrain_start_turns{true};
@@ -54,6 +58,7 @@ struct GridModeParams {
     a->Visit("horizon_replan_m", &horizon_replan_m);
     a->Visit("stop_distance_m", &stop_distance_m);
     a->Visit("check_motion", &check_motion);
+    a->Visit("track_check_from_m", &track_check_from_m);
     a->Visit("constrain_start_turns", &constrain_start_turns);
     a->Visit("motion_check", &motion_check);
   }
