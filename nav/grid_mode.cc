@@ -134,8 +134,9 @@ ModeOutput GridMode::Step(const ModeInput& in) {
     inputs.straddle_masks = &masks_;
     // set off only where the rover can turn to without sweeping a wheel over an obstacle
     if (params_.check_motion && params_.constrain_start_turns)
-      inputs.start_blocked_directions = BlockedTurnDirections(
-          *in.local_map, "cost", params_.astar.straddle, in.X_WR, params_.motion_check);
+      inputs.start_blocked_directions =
+          BlockedTurnDirections(*in.local_map, "cost", TurnTracks(), in.X_WR, params_.motion_check,
+                                &params_.astar.straddle);
     last_plan_ = planner_.Plan(*in.local_map, "cost", p, in.waypoint_W, params_.astar, inputs);
     if (last_plan_.status == PlanStatus::kNoPath && inputs.start_blocked_directions != 0) {
       inputs.start_blocked_directions = 0;
@@ -199,6 +200,12 @@ ModeOutput GridMode::Step(const ModeInput& in) {
   return out;
 }
 
+StraddleParams GridMode::TurnTracks() const {
+  StraddleParams tracks = params_.astar.straddle;
+  tracks.margin_m += params_.motion_check.turn_margin_m;
+  return tracks;
+}
+
 GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursuitOutput& pursuit,
                                            const PurePursuitParams& pp) {
   SafeChoice choice;
@@ -219,8 +226,10 @@ GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursui
   const double rate = std::max(1e-3, std::abs(pursuit.cmd.omega_radps));
   const double turn_s = std::min(std::abs(pursuit.heading_error_rad) / rate, 30.0);
   Eigen::Vector2d blocking;
-  if (!CommandClear(*in.local_map, "cost", params_.astar.straddle, in.X_WR, pursuit.cmd, turn_s,
-                    params_.motion_check, &blocking)) {
+  const StraddleParams tracks = TurnTracks();
+  const StraddleParams* base = &params_.astar.straddle;
+  if (!CommandClear(*in.local_map, "cost", tracks, in.X_WR, pursuit.cmd, turn_s,
+                    params_.motion_check, &blocking, false, base)) {
     choice.cmd.reset();
     choice.fallback = "replan";
     choice.blocked_at_W = blocking;
@@ -229,8 +238,8 @@ GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursui
   // the turn would swing a wheel over ground never observed (a blind spot near the rover, or a
   // map just started after a mode switch): arc instead, the wheels following the front ones
   // over ground the sensors ahead have seen
-  if (!CommandClear(*in.local_map, "cost", params_.astar.straddle, in.X_WR, pursuit.cmd, turn_s,
-                    params_.motion_check, &blocking, /*unknown_blocks=*/true)) {
+  if (!CommandClear(*in.local_map, "cost", tracks, in.X_WR, pursuit.cmd, turn_s,
+                    params_.motion_check, &blocking, /*unknown_blocks=*/true, base)) {
     PurePursuitParams arc = pp;
     arc.rotate_min_angle_rad = 0.0;
     PurePursuitState scratch = pursuit_;

@@ -93,6 +93,8 @@ class GridMode final : public NavigationMode {
     float max_cost{kUnknownCost};
   };
   PathState CheckOnMap(const GridMap& map, const Eigen::Vector2d& p_W) const;
+  /// The wheel tracks a turn on the spot is checked with (margin_m + turn_margin_m).
+  StraddleParams TurnTracks() const;
   struct SafeChoice {
     std::optional<DriveCommand> cmd;
     std::string fallback;  ///< empty when the pursuit command itself is sent

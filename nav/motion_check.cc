@@ -15,6 +15,7 @@ void MotionCheckParams::Validate() const {
   CheckRange("dt_s", dt_s, 1e-3, 1.0);
   CheckRange("max_yaw_step_rad", max_yaw_step_rad, 1e-3, 1.0);
   CheckRange("max_turn_start_speed_mps", max_turn_start_speed_mps, 0.0, 5.0);
+  CheckRange("turn_margin_m", turn_margin_m, 0.0, 2.0);
 }
 
 std::vector<Eigen::Isometry2d> ProjectCommand(const Eigen::Isometry2d& X_WR,
@@ -45,10 +46,10 @@ std::vector<Eigen::Isometry2d> ProjectCommand(const Eigen::Isometry2d& X_WR,
 
 bool CommandClear(const GridMap& map, const std::string& layer, const StraddleParams& tracks,
                   const Eigen::Isometry2d& X_WR, const DriveCommand& cmd, double duration_s,
-                  const MotionCheckParams& params, Eigen::Vector2d* blocking_W,
-                  bool unknown_blocks) {
+                  const MotionCheckParams& params, Eigen::Vector2d* blocking_W, bool unknown_blocks,
+                  const StraddleParams* start_tracks) {
   if (!tracks.enabled()) return true;
-  if (!TracksClearAt(map, layer, tracks, X_WR)) return true;
+  if (!TracksClearAt(map, layer, start_tracks ? *start_tracks : tracks, X_WR)) return true;
   for (const auto& X : ProjectCommand(X_WR, cmd, duration_s, params))
     if (!TracksClearAt(map, layer, tracks, X, blocking_W, unknown_blocks ? &X_WR : nullptr))
       return false;
@@ -57,8 +58,10 @@ bool CommandClear(const GridMap& map, const std::string& layer, const StraddlePa
 
 std::uint8_t BlockedTurnDirections(const GridMap& map, const std::string& layer,
                                    const StraddleParams& tracks, const Eigen::Isometry2d& X_WR,
-                                   const MotionCheckParams& params) {
-  if (!tracks.enabled() || !TracksClearAt(map, layer, tracks, X_WR)) return 0;
+                                   const MotionCheckParams& params,
+                                   const StraddleParams* start_tracks) {
+  if (!tracks.enabled() || !TracksClearAt(map, layer, start_tracks ? *start_tracks : tracks, X_WR))
+    return 0;
   const double yaw0 = Yaw(X_WR);
   const Eigen::Vector2d p = X_WR.translation();
   const double step = 0.5 * params.max_yaw_step_rad;

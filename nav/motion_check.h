@@ -29,6 +29,11 @@ struct MotionCheckParams {
   double max_yaw_step_rad{0.1};
   /// A turn on the spot begins only below this speed (the rover stops first), [0, 5] m/s.
   double max_turn_start_speed_mps{0.05};
+  /// Clearance added to the tracks' margin_m when checking a turn on the spot, [0, 2] m: the
+  /// turn swings the rear wheels 1.9 m out, where the estimate's heading and position errors and
+  /// those of rocks mapped from afar add up (0.4 m seen on mixed after 120 m). 0 by default:
+  /// 0.2 m saved one mixed run and lost one rocky run in twelve (no net gain measured).
+  double turn_margin_m{0.0};
 
   template <class A>
   void Serialize(A* a) {
@@ -36,6 +41,7 @@ struct MotionCheckParams {
     a->Visit("dt_s", &dt_s);
     a->Visit("max_yaw_step_rad", &max_yaw_step_rad);
     a->Visit("max_turn_start_speed_mps", &max_turn_start_speed_mps);
+    a->Visit("turn_margin_m", &turn_margin_m);
   }
   void Validate() const;  ///< throws std::invalid_argument naming the field
 };
@@ -54,11 +60,12 @@ std::vector<Eigen::Isometry2d> ProjectCommand(const Eigen::Isometry2d& X_WR,
 /// reason). `blocking_W`, when given and the command is refused, receives the blocking cell.
 /// With `unknown_blocks`, the tracks must also stay on observed cells, but for those under the
 /// rover at its start pose (a turn on the spot swings the rear wheels over ground no sensor has
-/// seen).
+/// seen). `start_tracks`, when given, is what the start pose is tested with (e.g. without the
+/// extra clearance a turn is checked with), else `tracks`.
 bool CommandClear(const GridMap& map, const std::string& layer, const StraddleParams& tracks,
                   const Eigen::Isometry2d& X_WR, const DriveCommand& cmd, double duration_s,
                   const MotionCheckParams& params, Eigen::Vector2d* blocking_W = nullptr,
-                  bool unknown_blocks = false);
+                  bool unknown_blocks = false, const StraddleParams* start_tracks = nullptr);
 
 /// The eight grid directions (bit k: k·45° counter-clockwise from +x) a rover at X_WR cannot
 /// turn to on the spot, the shorter way, without sweeping a track over a cell TracksClearAt
@@ -67,6 +74,7 @@ bool CommandClear(const GridMap& map, const std::string& layer, const StraddlePa
 /// as if unconstrained, rather than not at all.
 std::uint8_t BlockedTurnDirections(const GridMap& map, const std::string& layer,
                                    const StraddleParams& tracks, const Eigen::Isometry2d& X_WR,
-                                   const MotionCheckParams& params);
+                                   const MotionCheckParams& params,
+                                   const StraddleParams* start_tracks = nullptr);
 
 }  // namespace rover::nav

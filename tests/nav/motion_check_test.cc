@@ -143,3 +143,28 @@ TEST_CASE(
 
 }  // namespace
 }  // namespace rover::nav
+
+namespace rover::nav {
+namespace {
+
+TEST_CASE("A turn checked with extra clearance judges the start pose with the plain tracks") {
+  // a rock 0.15 m beyond the right track's outer edge (plus its 0.1 m margin): clear for the
+  // plain tracks, inside a 0.2 m turn margin at the start pose already
+  const Eigen::Vector2d p(10.0, 10.0);
+  const GridMap map = MapWithRock(p + Eigen::Vector2d(-1.0, -(1.6 + 0.1 + 0.15)));
+  StraddleParams wide = Rover();
+  wide.margin_m += 0.2;
+  const StraddleParams plain = Rover();
+  const Eigen::Isometry2d X = MakePose2(p.x(), p.y(), 0.0);
+  REQUIRE(TracksClearAt(map, "cost", plain, X));
+  REQUIRE_FALSE(TracksClearAt(map, "cost", wide, X));
+  DriveCommand right;  // the rear right wheel swings outward, over the rock
+  right.omega_radps = -0.3;
+  // judged by the wide tracks the start is blocked already, so nothing would be refused
+  CHECK(CommandClear(map, "cost", wide, X, right, 1.0 / 0.3, {}));
+  // judged by the plain tracks the start is clear, and the wide sweep meets the rock
+  CHECK_FALSE(CommandClear(map, "cost", wide, X, right, 1.0 / 0.3, {}, nullptr, false, &plain));
+}
+
+}  // namespace
+}  // namespace rover::nav
