@@ -228,6 +228,11 @@ GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursui
   Eigen::Vector2d blocking;
   const StraddleParams tracks = TurnTracks();
   const StraddleParams* base = &params_.astar.straddle;
+  // one pass when the turn is clear of obstacles and unobserved ground alike (the usual case);
+  // a second only to tell which refused it
+  if (CommandClear(*in.local_map, "cost", tracks, in.X_WR, pursuit.cmd, turn_s,
+                   params_.motion_check, &blocking, /*unknown_blocks=*/true, base))
+    return choice;
   if (!CommandClear(*in.local_map, "cost", tracks, in.X_WR, pursuit.cmd, turn_s,
                     params_.motion_check, &blocking, false, base)) {
     choice.cmd.reset();
@@ -236,18 +241,14 @@ GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursui
     return choice;
   }
   // the turn would swing a wheel over ground never observed (a blind spot near the rover, or a
-  // map just started after a mode switch): arc instead, the wheels following the front ones
-  // over ground the sensors ahead have seen
-  if (!CommandClear(*in.local_map, "cost", tracks, in.X_WR, pursuit.cmd, turn_s,
-                    params_.motion_check, &blocking, /*unknown_blocks=*/true, base)) {
-    PurePursuitParams arc = pp;
-    arc.rotate_min_angle_rad = 0.0;
-    PurePursuitState scratch = pursuit_;
-    choice.cmd =
-        PurePursuitStep(in.X_WR, path_, params_.speed_mps, in.speed_mps, arc, &scratch).cmd;
-    choice.fallback = "arc_unobserved";
-    choice.blocked_at_W = blocking;
-  }
+  // map just started after a mode switch): arc instead, the wheels following the front ones over
+  // ground the sensors ahead have seen
+  PurePursuitParams arc = pp;
+  arc.rotate_min_angle_rad = 0.0;
+  PurePursuitState scratch = pursuit_;
+  choice.cmd = PurePursuitStep(in.X_WR, path_, params_.speed_mps, in.speed_mps, arc, &scratch).cmd;
+  choice.fallback = "arc_unobserved";
+  choice.blocked_at_W = blocking;
   return choice;
 }
 

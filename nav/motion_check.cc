@@ -66,18 +66,26 @@ std::uint8_t BlockedTurnDirections(const GridMap& map, const std::string& layer,
   const Eigen::Vector2d p = X_WR.translation();
   const double step = 0.5 * params.max_yaw_step_rad;
   const int n = static_cast<int>(std::ceil(std::numbers::pi / step));
-  std::uint8_t blocked = 0;
-  for (int k = 0; k < 8; ++k) {
-    const double target = k * std::numbers::pi / 4.0;
-    const double delta = std::remainder(target - yaw0, 2.0 * std::numbers::pi);
-    const int samples = std::min(n, static_cast<int>(std::ceil(std::abs(delta) / step)));
-    for (int i = 1; i <= samples; ++i) {
-      const double yaw = yaw0 + delta * i / samples;
-      if (!TracksClearAt(map, layer, tracks, MakePose2(p.x(), p.y(), yaw))) {
-        blocked = static_cast<std::uint8_t>(blocked | (1u << k));
+  // one sweep each way from the heading, to the first blocked heading (π if none): a direction
+  // is blocked when the shorter turn to it reaches that far
+  double reach[2];  // [0]: counter-clockwise, [1]: clockwise
+  for (int side = 0; side < 2; ++side) {
+    const double sign = side == 0 ? 1.0 : -1.0;
+    reach[side] = std::numbers::pi + 1.0;
+    for (int i = 1; i <= n; ++i) {
+      const double delta = std::numbers::pi * i / n;
+      if (!TracksClearAt(map, layer, tracks, MakePose2(p.x(), p.y(), yaw0 + sign * delta))) {
+        reach[side] = delta;
         break;
       }
     }
+  }
+  std::uint8_t blocked = 0;
+  for (int k = 0; k < 8; ++k) {
+    const double delta = std::remainder(k * std::numbers::pi / 4.0 - yaw0, 2.0 * std::numbers::pi);
+    // blocked when the sweep's first blocked heading (sampled every π/n) lies within the turn
+    if (std::abs(delta) >= reach[delta >= 0.0 ? 0 : 1] - 1e-9)
+      blocked = static_cast<std::uint8_t>(blocked | (1u << k));
   }
   return blocked == 0xff ? 0 : blocked;
 }

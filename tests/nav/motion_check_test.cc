@@ -7,19 +7,12 @@
 
 #include "nav/pose2.h"
 #include "nav/straddle.h"
+#include "tests/nav/test_rover_tracks.h"
 
 namespace rover::nav {
 namespace {
 
-StraddleParams Rover() {
-  StraddleParams p;
-  p.obstacle_cost = 90.0;
-  p.track_m = 2.8;
-  p.wheel_width_m = 0.4;
-  p.length_m = 3.3;
-  p.margin_m = 0.1;
-  return p;
-}
+StraddleParams Rover() { return testing::RoverTracks(); }
 
 GridMap MapWithRock(const Eigen::Vector2d& rock_W) {
   GridMap map({0.0, 0.0}, 0.1, 200, 200);

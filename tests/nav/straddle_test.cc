@@ -6,19 +6,12 @@
 
 #include "nav/astar.h"
 #include "nav/pose2.h"
+#include "tests/nav/test_rover_tracks.h"
 
 namespace rover::nav {
 namespace {
 
-StraddleParams Rover() {
-  StraddleParams p;
-  p.obstacle_cost = 90.0;
-  p.track_m = 2.8;
-  p.wheel_width_m = 0.4;
-  p.length_m = 3.3;
-  p.margin_m = 0.1;
-  return p;
-}
+StraddleParams Rover() { return testing::RoverTracks(); }
 
 GridMap EmptyMap(double size_x_m, double size_y_m, double res) {
   GridMap map({0.0, 0.0}, res, static_cast<int>(size_x_m / res), static_cast<int>(size_y_m / res));
