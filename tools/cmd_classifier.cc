@@ -55,7 +55,7 @@ constexpr const char* kUsage =
     "  accuracy per scene group; writes eval.json, confusion.csv, samples.csv and report.md.\n\n"
     "options:\n"
     "  --spec FILE    training spec (default assets/classifier/default.json)\n"
-    "  --model DIR    model to evaluate (default assets/models/rtrees-v2)\n"
+    "  --model DIR    model to evaluate (default assets/models/rtrees-v3)\n"
     "  --no-presets   eval: skip the Table I presets\n"
     "  --out DIR      output directory (replaced atomically)\n"
     "  --validate-only  train: stop after the validation score (model selection), write nothing\n"
@@ -63,7 +63,7 @@ constexpr const char* kUsage =
     "                 them (keyed by the scene, poses, camera and oracle; delete it when the\n"
     "                 renderer changes)\n\n"
     "examples:\n"
-    "  rover classifier train --out assets/models/rtrees-v2\n"
+    "  rover classifier train --out assets/models/rtrees-v3\n"
     "  rover classifier eval --out results/classifier-eval\n";
 
 using Range = std::array<double, 2>;

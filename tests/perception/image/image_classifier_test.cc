@@ -196,7 +196,7 @@ TEST_CASE("Training rejects an empty set, one class only and ragged features") {
 }
 
 TEST_CASE("The shipped model classifies a 640x480 image in at most 20 ms of CPU time") {
-  const std::string dir = std::string(ROVER_SOURCE_DIR) + "/assets/models/rtrees-v2";
+  const std::string dir = std::string(ROVER_SOURCE_DIR) + "/assets/models/rtrees-v3";
   REQUIRE_MESSAGE(fs::exists(fs::path(dir) / "model.json"), "no shipped model at " << dir);
   const ImageClassifier model = ImageClassifier::Load(dir);
   const RgbImage img = Synthetic(1, 42);
