@@ -1,6 +1,7 @@
 #include "nav/astar.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdlib>
@@ -11,6 +12,33 @@
 #include "nav/validate.h"
 
 namespace rover::nav {
+namespace {
+
+// kTurnSweep[a][b]: the straddle heading bins (22.5° each over 180°, nav/straddle.h) a rover
+// passes through turning on the spot from compass direction a to b (45° steps counter-clockwise
+// from +x) the shorter way; a reversal (180°) passes them all.
+constexpr std::array<std::array<std::uint8_t, 8>, 8> MakeTurnSweep() {
+  std::array<std::array<std::uint8_t, 8>, 8> t{};
+  for (int a = 0; a < 8; ++a)
+    for (int b = 0; b < 8; ++b) {
+      int d = ((b - a) % 8 + 8) % 8;  // 0..7 steps counter-clockwise
+      if (d > 4) d -= 8;              // −3..4
+      if (d == 4) {
+        t[a][b] = 0xff;
+        continue;
+      }
+      std::uint8_t bins = 0;
+      const int sign = d >= 0 ? 1 : -1;
+      for (int s = 0; s <= 2 * d * sign; ++s)
+        bins = static_cast<std::uint8_t>(bins | 1u << (((2 * a + sign * s) % 8 + 8) % 8));
+      t[a][b] = bins;
+    }
+  return t;
+}
+constexpr auto kTurnSweep = MakeTurnSweep();
+
+}  // namespace
+
 namespace {
 
 constexpr double kSqrt2 = 1.41421356237309504880;
@@ -361,6 +389,7 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
   static constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
   static constexpr int kBin[8] = {0, 0, 4, 4, 2, 6, 6, 2};      // StraddleHeadingBin of (kDx, kDy)
   static constexpr int kCompass[8] = {0, 4, 2, 6, 1, 7, 3, 5};  // (kDx, kDy) in 45° steps
+  const bool sweep = straddle && params.check_turn_sweep;
   unsigned start_blocked_moves = 0;
   for (int k = 0; k < 8; ++k)
     if (inputs.start_blocked_directions & (1u << kCompass[k])) start_blocked_moves |= 1u << k;
@@ -410,6 +439,15 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
       const unsigned mask_i = i != pstart ? pm[i] : 0u;
       for (int k = 0; k < 8; ++k)
         if ((mask_i | pm[i + offset[k]]) & (1u << kBin[k])) moves &= ~(1u << k);
+      // a change of direction here sweeps the headings between
+      if (sweep && mask_i != 0u && ni.parent >= 0) {
+        const int d = i - ni.parent;
+        int in = 0;
+        while (in < 8 && offset[in] != d) ++in;
+        if (in < 8)
+          for (int k = 0; k < 8; ++k)
+            if (mask_i & kTurnSweep[kCompass[in]][kCompass[k]]) moves &= ~(1u << k);
+      }
     }
     if (start_blocked_moves != 0) {
       const int dx = px - pstart % w, dy = py - pstart / w;

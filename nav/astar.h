@@ -75,6 +75,11 @@ struct AStarParams {
   /// the wheel tracks along the step's direction are clear at both ends (nav/straddle.h; the
   /// start cell is exempt: the rover is already there).
   StraddleParams straddle;
+  /// With straddling: where the path changes direction, the tracks must also be clear at the
+  /// headings between (22.5° apart) at that cell, as for a rover turning there; a cell-state
+  /// search judges this with each cell's best parent. Without it a path may turn at the mouth
+  /// of a corridor the rover's corners cannot swing through.
+  bool check_turn_sweep{true};
 
   template <class A>
   void Serialize(A* a) {
@@ -91,6 +96,7 @@ struct AStarParams {
     a->Visit("max_expansions", &max_expansions);
     a->Visit("start_turn_radius_m", &start_turn_radius_m);
     a->Visit("straddle", &straddle);
+    a->Visit("check_turn_sweep", &check_turn_sweep);
   }
   /// @throws std::invalid_argument naming the field.
   void Validate() const;

@@ -191,7 +191,8 @@ CurvePath CurvePathToWaypoint(const Eigen::Isometry2d& X_WR, const Eigen::Vector
 
 SmoothedPath SmoothPathInFreeSpace(const Path2& path_W, const GridMap& map,
                                    const std::vector<float>& factors, const SmoothingParams& params,
-                                   const std::vector<std::uint8_t>* straddle_masks) {
+                                   const std::vector<std::uint8_t>* straddle_masks,
+                                   const StraddleParams* exact_tracks, const std::string& layer) {
   SmoothedPath out;
   out.path_W = path_W;
   if (path_W.size() < 3) return out;
@@ -207,6 +208,9 @@ SmoothedPath SmoothPathInFreeSpace(const Path2& path_W, const GridMap& map,
     const CubicBSpline spline(control);
     Path2 samples = spline.Sample(params.sample_step_m);
     bool ok = true;
+    const bool exact = exact_tracks && exact_tracks->enabled() && samples.size() > 1;
+    const std::size_t stride =
+        std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(0.1 / params.sample_step_m)));
     for (std::size_t k = 0; k < samples.size(); ++k) {
       const Eigen::Vector2d& q = samples[k];
       const float f = FactorAt(map, factors, q);
@@ -215,7 +219,15 @@ SmoothedPath SmoothPathInFreeSpace(const Path2& path_W, const GridMap& map,
         ok = false;
         break;
       }
-      if (straddle_masks && !straddle_masks->empty() && samples.size() > 1) {
+      if (exact && (k % stride == 0 || k + 1 == samples.size())) {
+        const Eigen::Vector2d d = k + 1 < samples.size() ? Eigen::Vector2d(samples[k + 1] - q)
+                                                         : Eigen::Vector2d(q - samples[k - 1]);
+        if (!TracksClearAt(map, layer, *exact_tracks,
+                           MakePose2(q.x(), q.y(), std::atan2(d.y(), d.x())))) {
+          ok = false;
+          break;
+        }
+      } else if (!exact && straddle_masks && !straddle_masks->empty() && samples.size() > 1) {
         const Eigen::Vector2d d = k + 1 < samples.size() ? Eigen::Vector2d(samples[k + 1] - q)
                                                          : Eigen::Vector2d(q - samples[k - 1]);
         if (!TracksClear(map, *straddle_masks, q, d.x(), d.y())) {

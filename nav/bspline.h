@@ -11,10 +11,12 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "nav/grid_map.h"
 #include "nav/path.h"
+#include "nav/straddle.h"
 
 namespace rover::nav {
 
@@ -99,9 +101,14 @@ struct SmoothedPath {
 /// costliest cell the input crosses, and within max_deviation_m of the input. The control spacing
 /// halves until both hold; below one cell the input itself is returned (smoothed = false).
 /// With straddle masks (AStarPlanner::straddle_masks(), non-empty), each sample's wheel tracks
-/// along the spline's direction there must be clear too.
+/// along the spline's direction there must be clear too. With `exact_tracks`, that test is
+/// TracksClearAt on `layer` at the spline's exact heading (every 0.1 m) instead of the masks'
+/// 22.5° bins: a spline runs at any heading, and a wheel 1.9 m out moves 0.37 m across a bin,
+/// so a binned check passes splines whose wheels the motion check then finds on a rock.
 SmoothedPath SmoothPathInFreeSpace(const Path2& path_W, const GridMap& map,
                                    const std::vector<float>& factors, const SmoothingParams& params,
-                                   const std::vector<std::uint8_t>* straddle_masks = nullptr);
+                                   const std::vector<std::uint8_t>* straddle_masks = nullptr,
+                                   const StraddleParams* exact_tracks = nullptr,
+                                   const std::string& layer = "cost");
 
 }  // namespace rover::nav

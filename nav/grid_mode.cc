@@ -2,11 +2,20 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "nav/demand.h"
+#include "nav/pose2.h"
 #include "nav/validate.h"
 
 namespace rover::nav {
+
+namespace {
+// the largest heading error to the path the rover drives straight on with (SafeDrive)
+constexpr double kMaxStraightErrorRad = 0.5;
+// the speed the rover backs away at when it can neither drive on nor turn (SafeDrive)
+constexpr double kBackUpSpeedMps = 0.3;
+}  // namespace
 
 void GridModeParams::Validate() const {
   CheckRange("speed_mps", speed_mps, 0.01, 10.0);
@@ -19,6 +28,7 @@ void GridModeParams::Validate() const {
   CheckRange("stop_distance_m", stop_distance_m, 0.0, 50.0);
   ValidateNested("motion_check", motion_check);
   CheckRange("track_check_from_m", track_check_from_m, 0.0, 10.0);
+  CheckRange("max_backups_here", max_backups_here, 1, 100);
 }
 
 GridModeParams SafeModeDefaults() {
@@ -55,6 +65,9 @@ void GridMode::AdoptPath(const Path2& path_W) {
   planned_for_.reset();
   last_failure_s_.reset();
   pursuit_ = {};
+  backing_until_s_.reset();
+  backup_place_W_.reset();
+  backups_here_ = 0;
 }
 
 void GridMode::Reset() { AdoptPath({}); }
@@ -64,10 +77,9 @@ GridMode::PathState GridMode::CheckOnMap(const GridMap& map, const Eigen::Vector
   if (path_.empty()) return s;
   // blocked means: a passable cell for this mode's planner no longer is (inflation included)
   const std::vector<float> factors = StepFactors(map, "cost", params_.astar);
-  const std::vector<std::uint8_t>& masks = masks_;
   const auto& cost = map.layer("cost");
   const PathProjection here = ProjectOntoPath(path_, p_W);
-  double arc = 0.0;
+  double arc = 0.0, last_track_arc = -1e9;
   // the rover's own neighbourhood is exempt: A* lets it back out of an inflated band
   const double exempt_m = params_.astar.inflation_radius_m;
   for (std::size_t i = 0; i < path_.size(); ++i) {
@@ -82,8 +94,16 @@ GridMode::PathState GridMode::CheckOnMap(const GridMap& map, const Eigen::Vector
                                                      : Eigen::Vector2d(1.0, 0.0);
     // the wheel tracks count from just ahead of the rover: a rock mapped late beside it is
     // under a wheel within a metre, and the disc's exemption would let it drive on
-    const bool tracks_blocked = arc - here.arc_length_m > params_.track_check_from_m &&
-                                !TracksClear(map, masks, path_[i], dir.x(), dir.y());
+    // at the path's exact heading, every 0.1 m (the masks' 22.5° bins let a smoothed path run
+    // a wheel 0.37 m off where they test it)
+    bool tracks_blocked = false;
+    if (arc - here.arc_length_m > params_.track_check_from_m && arc - last_track_arc >= 0.1 &&
+        params_.astar.straddle.enabled()) {
+      last_track_arc = arc;
+      tracks_blocked =
+          !TracksClearAt(map, "cost", CheckTracks(),
+                         MakePose2(path_[i].x(), path_[i].y(), std::atan2(dir.y(), dir.x())));
+    }
     const bool inflation_blocked = factors[idx] < 0.0f && (path_[i] - p_W).norm() > exempt_m;
     if ((inflation_blocked || tracks_blocked) && !s.blocked) {
       s.blocked = true;
@@ -126,6 +146,23 @@ ModeOutput GridMode::Step(const ModeInput& in) {
     state_ = CheckOnMap(*in.local_map, p);
   }
   PathState& state = state_;
+  // backing away (Recover): on until the horizon it was checked over has passed, then plan
+  // again from where it ends
+  if (backing_until_s_) {
+    const DriveCommand back{-kBackUpSpeedMps, 0.0, 0.0};
+    if (in.t_s + 1e-9 < *backing_until_s_ && in.local_map &&
+        CommandClear(*in.local_map, "cost", CheckTracks(), in.X_WR, back,
+                     *backing_until_s_ - in.t_s, params_.motion_check)) {
+      out.cmd = back;
+      out.motion_fallback = "back_up";
+      out.status = ModeStatus::kFollowing;
+      out.has_own_plan = own_plan_;
+      return out;
+    }
+    backing_until_s_.reset();
+    own_plan_ = false;
+    last_failure_s_.reset();
+  }
   out.replan_reason = Trigger(in, state);
 
   // plan on the local map; keep the current path if the attempt fails
@@ -133,10 +170,11 @@ ModeOutput GridMode::Step(const ModeInput& in) {
     PlanInputs inputs;
     inputs.straddle_masks = &masks_;
     // set off only where the rover can turn to without sweeping a wheel over an obstacle
-    if (params_.check_motion && params_.constrain_start_turns)
-      inputs.start_blocked_directions =
-          BlockedTurnDirections(*in.local_map, "cost", TurnTracks(), in.X_WR, params_.motion_check,
-                                &params_.astar.straddle);
+    if (params_.check_motion && params_.constrain_start_turns) {
+      const StraddleParams check_tracks = CheckTracks();
+      inputs.start_blocked_directions = BlockedTurnDirections(
+          *in.local_map, "cost", TurnTracks(), in.X_WR, params_.motion_check, &check_tracks);
+    }
     last_plan_ = planner_.Plan(*in.local_map, "cost", p, in.waypoint_W, params_.astar, inputs);
     if (last_plan_.status == PlanStatus::kNoPath && inputs.start_blocked_directions != 0) {
       inputs.start_blocked_directions = 0;
@@ -147,7 +185,7 @@ ModeOutput GridMode::Step(const ModeInput& in) {
       path_ = last_plan_.path_W;
       if (params_.smooth_path)
         path_ = SmoothPathInFreeSpace(path_, *in.local_map, planner_.factors(), params_.smoothing,
-                                      &planner_.straddle_masks())
+                                      &planner_.straddle_masks(), &params_.astar.straddle)
                     .path_W;
       own_plan_ = true;
       path_projected_ = last_plan_.goal_projected;
@@ -200,8 +238,14 @@ ModeOutput GridMode::Step(const ModeInput& in) {
   return out;
 }
 
-StraddleParams GridMode::TurnTracks() const {
+StraddleParams GridMode::CheckTracks() const {
   StraddleParams tracks = params_.astar.straddle;
+  tracks.margin_m = params_.motion_check.track_margin_m;
+  return tracks;
+}
+
+StraddleParams GridMode::TurnTracks() const {
+  StraddleParams tracks = CheckTracks();
   tracks.margin_m += params_.motion_check.turn_margin_m;
   return tracks;
 }
@@ -210,9 +254,11 @@ GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursui
                                            const PurePursuitParams& pp) {
   SafeChoice choice;
   choice.cmd = pursuit.cmd;
-  if (!params_.check_motion || !in.local_map || !params_.astar.straddle.enabled() ||
-      !pursuit.rotating_in_place)
+  if (!params_.check_motion || !in.local_map || !params_.astar.straddle.enabled()) return choice;
+  if (!pursuit.rotating_in_place) {
+    if (params_.check_drive && pursuit.cmd.v_mps != 0.0) return SafeDrive(in, pursuit, pp);
     return choice;
+  }
   // a turn on the spot starts from standstill: a rover still rolling would skid on past the
   // place the turn was checked at
   if (std::abs(in.speed_mps) > params_.motion_check.max_turn_start_speed_mps) {
@@ -227,7 +273,8 @@ GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursui
   const double turn_s = std::min(std::abs(pursuit.heading_error_rad) / rate, 30.0);
   Eigen::Vector2d blocking;
   const StraddleParams tracks = TurnTracks();
-  const StraddleParams* base = &params_.astar.straddle;
+  const StraddleParams check_tracks = CheckTracks();
+  const StraddleParams* base = &check_tracks;
   // one pass when the turn is clear of obstacles and unobserved ground alike (the usual case);
   // a second only to tell which refused it
   if (CommandClear(*in.local_map, "cost", tracks, in.X_WR, pursuit.cmd, turn_s,
@@ -235,10 +282,17 @@ GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursui
     return choice;
   if (!CommandClear(*in.local_map, "cost", tracks, in.X_WR, pursuit.cmd, turn_s,
                     params_.motion_check, &blocking, false, base)) {
-    choice.cmd.reset();
-    choice.fallback = "replan";
-    choice.blocked_at_W = blocking;
-    return choice;
+    // the turn to the carrot is not clear: the path's own direction, nearer, may be (the carrot
+    // lies a look-ahead along a bending path); else stop and plan again from here
+    if (!params_.check_drive) {
+      choice.cmd.reset();
+      choice.fallback = "replan";
+      choice.blocked_at_W = blocking;
+      return choice;
+    }
+    SafeChoice recovered = Recover(in, pp, 0.5 * params_.speed_mps, blocking);
+    if (!recovered.cmd) recovered.fallback = "replan";
+    return recovered;
   }
   // the turn would swing a wheel over ground never observed (a blind spot near the rover, or a
   // map just started after a mode switch): arc instead, the wheels following the front ones over
@@ -249,6 +303,115 @@ GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursui
   choice.cmd = PurePursuitStep(in.X_WR, path_, params_.speed_mps, in.speed_mps, arc, &scratch).cmd;
   choice.fallback = "arc_unobserved";
   choice.blocked_at_W = blocking;
+  return choice;
+}
+
+GridMode::SafeChoice GridMode::SafeDrive(const ModeInput& in, const PurePursuitOutput& pursuit,
+                                         const PurePursuitParams& pp) {
+  SafeChoice choice;
+  choice.cmd = pursuit.cmd;
+  const StraddleParams tracks = CheckTracks();
+  const double horizon_s = params_.motion_check.horizon_s;
+  Eigen::Vector2d blocking;
+  // the drive as pure pursuit would steer it (closed loop), not the constant arc of this tick;
+  // unobserved ground does not refuse a drive: the sensors look ahead of the wheels
+  if (PosesClear(*in.local_map, "cost", tracks, in.X_WR,
+                 RolloutPursuit(in.X_WR, path_, params_.speed_mps, in.speed_mps, pp, pursuit_,
+                                horizon_s, params_.motion_check),
+                 &blocking))
+    return choice;
+  choice.blocked_at_W = blocking;
+  // keep to the path the planner checked: the shortest look-ahead cuts its corners least
+  PurePursuitParams tight = pp;
+  tight.lookahead_gain_s = 0.0;
+  tight.max_lookahead_m = tight.min_lookahead_m;
+  PurePursuitState scratch = pursuit_;
+  const PurePursuitOutput near =
+      PurePursuitStep(in.X_WR, path_, params_.speed_mps, in.speed_mps, tight, &scratch);
+  if (!near.goal_reached && !near.rotating_in_place &&
+      PosesClear(*in.local_map, "cost", tracks, in.X_WR,
+                 RolloutPursuit(in.X_WR, path_, params_.speed_mps, in.speed_mps, tight, pursuit_,
+                                horizon_s, params_.motion_check))) {
+    choice.cmd = near.cmd;
+    choice.fallback = "tight";
+    return choice;
+  }
+  return Recover(in, pp, near.goal_reached ? 0.0 : near.cmd.v_mps, blocking);
+}
+
+GridMode::SafeChoice GridMode::Recover(const ModeInput& in, const PurePursuitParams& pp,
+                                       double speed_mps, const Eigen::Vector2d& blocking) {
+  SafeChoice choice;
+  choice.blocked_at_W = blocking;
+  const StraddleParams tracks = CheckTracks();
+  // the direction the path runs in a little ahead (not the chord from the rover, which holds
+  // the rover's offset from it)
+  const PathProjection here = ProjectOntoPath(path_, in.X_WR.translation());
+  const double reach = params_.pursuit.min_lookahead_m;
+  const Eigen::Vector2d ahead = PointAtArcLength(path_, here.arc_length_m + 1.5 * reach) -
+                                PointAtArcLength(path_, here.arc_length_m + 0.5 * reach);
+  const double error =
+      ahead.norm() > 1e-6
+          ? std::remainder(std::atan2(ahead.y(), ahead.x()) - Yaw(in.X_WR), 2.0 * std::numbers::pi)
+          : 0.0;
+  // straight on, when the path runs within kMaxStraightErrorRad of the heading: the steering
+  // back onto the path is what clips the obstacle (the rover stands a few centimetres off a path
+  // that passes it by a few); the pursuit takes over once its steering is clear
+  if (std::abs(error) <= kMaxStraightErrorRad && speed_mps > 0.0) {
+    const DriveCommand straight{speed_mps, 0.0, 0.0};
+    if (CommandClear(*in.local_map, "cost", tracks, in.X_WR, straight,
+                     params_.motion_check.horizon_s, params_.motion_check)) {
+      choice.cmd = straight;
+      choice.fallback = "straight";
+      return choice;
+    }
+  }
+  // turn on the spot to the path's own direction (the planner set it off in a direction the
+  // rover can turn to, and checked the tracks along it), then drive along it
+  if (std::abs(error) > 0.02) {
+    if (std::abs(in.speed_mps) > params_.motion_check.max_turn_start_speed_mps) {
+      choice.cmd = DriveCommand{};
+      choice.fallback = "settle";
+      return choice;
+    }
+    const double rate = std::min(pp.rotate_yaw_rate_radps, 2.0 * std::abs(error));
+    const DriveCommand turn{0.0, std::copysign(rate, error), 0.0};
+    if (CommandClear(*in.local_map, "cost", TurnTracks(), in.X_WR, turn,
+                     std::min(std::abs(error) / rate, 30.0), params_.motion_check, nullptr,
+                     /*unknown_blocks=*/true, &tracks)) {
+      choice.cmd = turn;
+      choice.fallback = "face_path";
+      return choice;
+    }
+  }
+  // neither on nor round: back away along the line the rover came in on (the sensors saw it,
+  // and the wheels have just been there), then plan again from there
+  const Eigen::Vector2d p = in.X_WR.translation();
+  if (!backup_place_W_ || (p - *backup_place_W_).norm() > 1.0) {
+    backup_place_W_ = p;
+    backups_here_ = 0;
+  }
+  if (backups_here_ >= params_.max_backups_here) {
+    // backed away and came back here too often: give the place up (no plan of our own)
+    choice.cmd.reset();
+    choice.fallback = "stuck";
+    return choice;
+  }
+  {
+    const DriveCommand back{-kBackUpSpeedMps, 0.0, 0.0};
+    if (std::abs(in.speed_mps) <= params_.motion_check.max_turn_start_speed_mps &&
+        CommandClear(*in.local_map, "cost", tracks, in.X_WR, back, params_.motion_check.horizon_s,
+                     params_.motion_check)) {
+      choice.cmd = back;
+      choice.fallback = "back_up";
+      backing_until_s_ = in.t_s + params_.motion_check.horizon_s;
+      ++backups_here_;
+      return choice;
+    }
+  }
+  // nothing clear from here: stop, and plan again from where the rover stands
+  choice.cmd.reset();
+  choice.fallback = "replan_drive";
   return choice;
 }
 

@@ -37,6 +37,12 @@ struct GridModeParams {
   /// track over a straddle or lethal cell is refused, and the rover stops and plans again from
   /// where it stands, setting off only in directions it can turn to.
   bool check_motion{true};
+  /// With check_motion: also check each driving command (v ≠ 0) over motion_check.horizon_s
+  /// against mapped obstacles. Pure pursuit cuts the path's corners, so the wheels do not run
+  /// where the planner checked them; a refused command is retried with the tightest look-ahead
+  /// (min_lookahead_m: the rover keeps to the checked path), and if that is refused too the rover
+  /// stops and plans again from where it stands.
+  bool check_drive{true};
   /// The path check tests the wheel tracks from this far ahead of the rover's projection on the
   /// path (the inflation from one half-width out, so the rover can back out of a band),
   /// 0..10 m.
@@ -45,6 +51,10 @@ struct GridModeParams {
   /// (PlanInputs::start_blocked_directions); when no such plan exists, plan without it.
   bool constrain_start_turns{true};
   MotionCheckParams motion_check;
+  /// Back-ups (check_drive) allowed within 1 m of the first before the mode gives the place up:
+  /// it then reports no plan of its own there (the mode manager escalates, or the run stops)
+  /// instead of backing and returning for ever, 1..100.
+  int max_backups_here{3};
 
   template <class A>
   void Serialize(A* a) {
@@ -58,9 +68,11 @@ struct GridModeParams {
     a->Visit("horizon_replan_m", &horizon_replan_m);
     a->Visit("stop_distance_m", &stop_distance_m);
     a->Visit("check_motion", &check_motion);
+    a->Visit("check_drive", &check_drive);
     a->Visit("track_check_from_m", &track_check_from_m);
     a->Visit("constrain_start_turns", &constrain_start_turns);
     a->Visit("motion_check", &motion_check);
+    a->Visit("max_backups_here", &max_backups_here);
   }
   void Validate() const;  ///< names nested fields ("astar.cost_weight")
 };
@@ -93,7 +105,10 @@ class GridMode final : public NavigationMode {
     float max_cost{kUnknownCost};
   };
   PathState CheckOnMap(const GridMap& map, const Eigen::Vector2d& p_W) const;
-  /// The wheel tracks a turn on the spot is checked with (margin_m + turn_margin_m).
+  /// The wheel tracks the path, drive and turn checks use (the planner's, with
+  /// motion_check.track_margin_m for margin_m).
+  StraddleParams CheckTracks() const;
+  /// The wheel tracks a turn on the spot is checked with (CheckTracks + turn_margin_m).
   StraddleParams TurnTracks() const;
   struct SafeChoice {
     std::optional<DriveCommand> cmd;
@@ -102,9 +117,19 @@ class GridMode final : public NavigationMode {
   };
   /// The command to send: `pursuit`'s, unless it is a turn on the spot while the rover still
   /// rolls (then a stop first: "settle"), one that CommandClear refuses (then nullopt:
-  /// "replan"), or one over unobserved ground (then pure pursuit's arc: "arc_unobserved").
+  /// "replan"), or one over unobserved ground (then pure pursuit's arc: "arc_unobserved"); a
+  /// driving command CommandClear refuses (check_drive) is replaced by the tight-look-ahead one
+  /// ("tight") or, if that is refused too, by nullopt ("replan_drive").
   SafeChoice SafeCommand(const ModeInput& in, const PurePursuitOutput& pursuit,
                          const PurePursuitParams& pp);
+  /// SafeCommand's check of a driving command (check_drive).
+  SafeChoice SafeDrive(const ModeInput& in, const PurePursuitOutput& pursuit,
+                       const PurePursuitParams& pp);
+  /// When pure pursuit's command is refused: straight on at speed_mps if the path runs near the
+  /// heading and that is clear ("straight"), else a turn on the spot to the path's direction if
+  /// clear ("face_path", after "settle" while rolling), else nullopt ("replan_drive").
+  SafeChoice Recover(const ModeInput& in, const PurePursuitParams& pp, double speed_mps,
+                     const Eigen::Vector2d& blocking);
   ReplanReason Trigger(const ModeInput& in, const PathState& state) const;
 
   Mode mode_;
@@ -115,6 +140,9 @@ class GridMode final : public NavigationMode {
   bool own_plan_{false};
   bool path_projected_{false};  ///< the own path ends on the map border, not at the waypoint
   std::optional<Eigen::Vector2d> planned_for_;
+  std::optional<Eigen::Vector2d> backup_place_W_;  ///< where the back-ups counted began
+  int backups_here_{0};
+  std::optional<double> backing_until_s_;  ///< backing away (Recover) until then
   std::optional<double> last_failure_s_;
   PathState state_;  ///< the path against the latest map
   PurePursuitState pursuit_;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include "nav/pose2.h"
 #include "nav/straddle.h"
@@ -16,6 +17,7 @@ void MotionCheckParams::Validate() const {
   CheckRange("max_yaw_step_rad", max_yaw_step_rad, 1e-3, 1.0);
   CheckRange("max_turn_start_speed_mps", max_turn_start_speed_mps, 0.0, 5.0);
   CheckRange("turn_margin_m", turn_margin_m, 0.0, 2.0);
+  CheckRange("track_margin_m", track_margin_m, 0.0, 2.0);
 }
 
 std::vector<Eigen::Isometry2d> ProjectCommand(const Eigen::Isometry2d& X_WR,
@@ -44,15 +46,70 @@ std::vector<Eigen::Isometry2d> ProjectCommand(const Eigen::Isometry2d& X_WR,
   return poses;
 }
 
+namespace {
+
+// The tracks the poses after X_WR are judged with: `tracks` when the start pose is clear with
+// `start_tracks`; the bare wheels (no margin) when only the margin meets something at the start
+// (the rover came within its clearance of a rock: it may move on, but no wheel onto it); none
+// (nullopt: every motion allowed) when a bare wheel meets a cell already, where refusing
+// every motion would leave the rover standing on what the map shows under it.
+std::optional<StraddleParams> JudgedTracks(const GridMap& map, const std::string& layer,
+                                           const StraddleParams& tracks,
+                                           const StraddleParams& start_tracks,
+                                           const Eigen::Isometry2d& X_WR) {
+  if (TracksClearAt(map, layer, start_tracks, X_WR)) return tracks;
+  StraddleParams bare = tracks;
+  bare.margin_m = 0.0;
+  if (TracksClearAt(map, layer, bare, X_WR)) return bare;
+  return std::nullopt;
+}
+
+}  // namespace
+
 bool CommandClear(const GridMap& map, const std::string& layer, const StraddleParams& tracks,
                   const Eigen::Isometry2d& X_WR, const DriveCommand& cmd, double duration_s,
                   const MotionCheckParams& params, Eigen::Vector2d* blocking_W, bool unknown_blocks,
                   const StraddleParams* start_tracks) {
   if (!tracks.enabled()) return true;
-  if (!TracksClearAt(map, layer, start_tracks ? *start_tracks : tracks, X_WR)) return true;
+  const auto judged = JudgedTracks(map, layer, tracks, start_tracks ? *start_tracks : tracks, X_WR);
+  if (!judged) return true;
   for (const auto& X : ProjectCommand(X_WR, cmd, duration_s, params))
-    if (!TracksClearAt(map, layer, tracks, X, blocking_W, unknown_blocks ? &X_WR : nullptr))
+    if (!TracksClearAt(map, layer, *judged, X, blocking_W, unknown_blocks ? &X_WR : nullptr))
       return false;
+  return true;
+}
+
+std::vector<Eigen::Isometry2d> RolloutPursuit(const Eigen::Isometry2d& X_WR, const Path2& path_W,
+                                              double target_speed_mps, double measured_speed_mps,
+                                              const PurePursuitParams& pursuit,
+                                              const PurePursuitState& state, double duration_s,
+                                              const MotionCheckParams& params) {
+  std::vector<Eigen::Isometry2d> poses;
+  if (path_W.empty() || !(duration_s > 0.0)) return poses;
+  PurePursuitState s = state;
+  Eigen::Isometry2d X = X_WR;
+  double speed = measured_speed_mps;
+  const int steps = std::max(1, static_cast<int>(std::ceil(duration_s / params.dt_s - 1e-9)));
+  const double dt = duration_s / steps;
+  for (int i = 0; i < steps; ++i) {
+    const PurePursuitOutput out = PurePursuitStep(X, path_W, target_speed_mps, speed, pursuit, &s);
+    if (out.goal_reached) break;
+    const auto arc = ProjectCommand(X, out.cmd, dt, params);
+    poses.insert(poses.end(), arc.begin(), arc.end());
+    if (!arc.empty()) X = arc.back();
+    speed = out.cmd.v_mps;
+  }
+  return poses;
+}
+
+bool PosesClear(const GridMap& map, const std::string& layer, const StraddleParams& tracks,
+                const Eigen::Isometry2d& X_WR, const std::vector<Eigen::Isometry2d>& poses,
+                Eigen::Vector2d* blocking_W) {
+  if (!tracks.enabled()) return true;
+  const auto judged = JudgedTracks(map, layer, tracks, tracks, X_WR);
+  if (!judged) return true;
+  for (const auto& X : poses)
+    if (!TracksClearAt(map, layer, *judged, X, blocking_W)) return false;
   return true;
 }
 

@@ -34,6 +34,12 @@ struct MotionCheckParams {
   /// those of rocks mapped from afar add up (0.4 m seen on mixed after 120 m). 0 by default:
   /// 0.2 m saved one mixed run and lost one rocky run in twelve (no net gain measured).
   double turn_margin_m{0.0};
+  /// Clearance the checks keep between a wheel and a cell it must not touch, [0, 2] m; less
+  /// than the planner's (StraddleParams::margin_m, 0.1 m), so that a path the planner threads
+  /// between rocks leaves room for the rover's tracking error: with equal clearances a rover a
+  /// few centimetres off such a path, or a few degrees off its heading, could neither drive on
+  /// nor turn (Nav2 plans on an inflated costmap and checks the bare footprint, alike).
+  double track_margin_m{0.05};
 
   template <class A>
   void Serialize(A* a) {
@@ -42,6 +48,7 @@ struct MotionCheckParams {
     a->Visit("max_yaw_step_rad", &max_yaw_step_rad);
     a->Visit("max_turn_start_speed_mps", &max_turn_start_speed_mps);
     a->Visit("turn_margin_m", &turn_margin_m);
+    a->Visit("track_margin_m", &track_margin_m);
   }
   void Validate() const;  ///< throws std::invalid_argument naming the field
 };
@@ -66,6 +73,24 @@ bool CommandClear(const GridMap& map, const std::string& layer, const StraddlePa
                   const Eigen::Isometry2d& X_WR, const DriveCommand& cmd, double duration_s,
                   const MotionCheckParams& params, Eigen::Vector2d* blocking_W = nullptr,
                   bool unknown_blocks = false, const StraddleParams* start_tracks = nullptr);
+
+/// The poses pure pursuit would drive the rover through over `duration_s` (closed loop: the
+/// controller re-run every dt_s on the unicycle model from X_WR, as Nav2's controllers roll
+/// out their candidate commands), for checking a drive rather than a constant arc, which
+/// overstates how far a small steering correction takes the wheels off the path. The rover is
+/// taken to reach each command's speed at once. Stops early where pure pursuit reaches the
+/// path's end. `state` is copied, not changed. The start pose is not included.
+std::vector<Eigen::Isometry2d> RolloutPursuit(const Eigen::Isometry2d& X_WR, const Path2& path_W,
+                                              double target_speed_mps, double measured_speed_mps,
+                                              const PurePursuitParams& pursuit,
+                                              const PurePursuitState& state, double duration_s,
+                                              const MotionCheckParams& params);
+
+/// True when TracksClearAt holds at every pose of `poses` (see CommandClear for the start-pose
+/// exemption and for blocking_W).
+bool PosesClear(const GridMap& map, const std::string& layer, const StraddleParams& tracks,
+                const Eigen::Isometry2d& X_WR, const std::vector<Eigen::Isometry2d>& poses,
+                Eigen::Vector2d* blocking_W = nullptr);
 
 /// The eight grid directions (bit k: k·45° counter-clockwise from +x) a rover at X_WR cannot
 /// turn to on the spot, the shorter way, without sweeping a track over a cell TracksClearAt

@@ -5,13 +5,16 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <numbers>
 #include <queue>
 #include <random>
 #include <stdexcept>
 #include <vector>
 
 #include "nav/distance_transform.h"
+#include "nav/pose2.h"
 #include "nav/straddle.h"
+#include "tests/nav/test_rover_tracks.h"
 
 namespace {
 
@@ -199,6 +202,7 @@ TEST_CASE(
       p.straddle.wheel_width_m = res * 0.8;
       p.straddle.length_m = res * (2 + trial % 4);
       p.straddle.margin_m = 0.0;
+      p.check_turn_sweep = false;  // path-dependent: the cell-state reference cannot model it
     }
     p.Validate();
     std::uniform_int_distribution<int> ux(0, sx - 1), uy(0, sy - 1);
@@ -577,3 +581,67 @@ TEST_CASE("A* sets off only in directions not blocked at the start, within the t
 }
 
 }  // namespace
+
+namespace rover::nav {
+namespace {
+
+TEST_CASE("Where an A* path changes direction, the tracks are clear at the headings between") {
+  // random fields of straddle-only rocks (cost 90) on a 0.5 m grid for the default rover: at
+  // every vertex but the start, a turn from one step's heading to the next sweeps the 22.5° bins
+  // between, which must be clear there; without the sweep check some paths turn where not
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  AStarPlanner planner;
+  int turns = 0, violations_swept = 0, violations_loose = 0, found = 0;
+  auto violations = [&](const AStarResult& r, const std::vector<std::uint8_t>& masks,
+                        const GridMap& map) {
+    int bad = 0;
+    for (std::size_t k = 1; k + 1 < r.cells.size(); ++k) {
+      const Eigen::Vector2i a = r.cells[k] - r.cells[k - 1], b = r.cells[k + 1] - r.cells[k];
+      if (a == b) continue;
+      ++turns;
+      const double ya = std::atan2(a.y(), a.x());
+      const double d = std::remainder(std::atan2(b.y(), b.x()) - ya, 2.0 * std::numbers::pi);
+      const int steps = static_cast<int>(std::lround(std::abs(d) / (std::numbers::pi / 8.0)));
+      const Eigen::Vector2d c = map.CenterOf(r.cells[k]);
+      for (int s = 0; s <= steps; ++s) {
+        const double y = ya + (steps > 0 ? d * s / steps : 0.0);
+        bad += !TracksClear(map, masks, c, std::cos(y), std::sin(y));
+      }
+    }
+    return bad;
+  };
+  for (int trial = 0; trial < 40; ++trial) {
+    GridMap map({0.0, 0.0}, 0.5, 40, 40);
+    map.AddLayer("cost", 0.0f);
+    const double density = 0.01 + 0.02 * u(rng);
+    for (auto& c : map.layer("cost")) c = u(rng) < density ? 90.0f : 0.0f;
+    AStarParams p;
+    p.cost_model = CostModel::kBinary;
+    p.straddle = testing::RoverTracks();
+    const Eigen::Vector2d start(2.0 + 2.0 * u(rng), 2.0 + 16.0 * u(rng)),
+        goal(16.0 + 2.0 * u(rng), 2.0 + 16.0 * u(rng));
+    map.at("cost", *map.CellOf(start)) = 0.0f;
+    p.check_turn_sweep = true;
+    const AStarResult swept = planner.Plan(map, "cost", start, goal, p);
+    const std::vector<std::uint8_t> masks = planner.straddle_masks();
+    p.check_turn_sweep = false;
+    const AStarResult loose = planner.Plan(map, "cost", start, goal, p);
+    if (swept.status == PlanStatus::kFound) {
+      ++found;
+      violations_swept += violations(swept, masks, map);
+      // the swept path is a path the loose search allows: it cannot be cheaper
+      REQUIRE(loose.status == PlanStatus::kFound);
+      CHECK(swept.cost >= loose.cost - 1e-9);
+    }
+    if (loose.status == PlanStatus::kFound) violations_loose += violations(loose, masks, map);
+  }
+  INFO("found ", found, ", turns ", turns, ", violations: swept ", violations_swept, ", loose ",
+       violations_loose);
+  CHECK(found >= 20);
+  CHECK(turns > 100);
+  CHECK(violations_swept == 0);
+  CHECK(violations_loose > 0);  // the check has something to do on these fields
+}
+}  // namespace
+}  // namespace rover::nav

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <random>
 #include <stdexcept>
 #include <vector>
 
@@ -85,7 +86,8 @@ double Clearance(const GridMap& truth, const Eigen::Vector2d& p) {
 
 // the closed loop of tools/ in miniature: 10 Hz control, maps at 1 Hz, path check at 1 Hz
 Run Drive(Navigator* nav, World* w, Eigen::Isometry2d X, const Eigen::Vector2d& goal,
-          double max_time_s, const std::function<void(double, Navigator*)>& classify = {}) {
+          double max_time_s, const std::function<void(double, Navigator*)>& classify = {},
+          const std::function<void(const Eigen::Isometry2d&)>& on_pose = {}) {
   Run run;
   w->server.SetWaypoints({goal});
   double speed = 0.0;
@@ -130,6 +132,7 @@ Run Drive(Navigator* nav, World* w, Eigen::Isometry2d X, const Eigen::Vector2d& 
     if (out.mode_output.status == ModeStatus::kWaypointReached)
       w->server.AdvanceWaypoints(X.translation());
     X = Integrate(X, out.cmd, 0.1);
+    if (on_pose) on_pose(X);
     speed = out.cmd.v_mps;
     w->server.AdvanceWaypoints(X.translation());
     run.min_clearance_m = std::min(run.min_clearance_m, Clearance(w->truth, X.translation()));
@@ -192,6 +195,66 @@ TEST_CASE("The safe mode crosses a rock field it discovers on the way") {
   // the waypoint lies beyond the 20 m window: the path is re-extended as the rover nears its end
   CHECK(std::count(run.replans.begin(), run.replans.end(), ReplanReason::kHorizon) >= 1);
   CHECK(*std::max_element(run.speeds.begin(), run.speeds.end()) == doctest::Approx(0.8));
+}
+
+// Random fields of rocks a wheel must not touch (cost 90 < lethal), on the route of the default
+// rover (3.3 m long, 2.8 m track, 0.4 m wheels, skid-steered), in the safe mode alone. Returns
+// the ticks after which a wheel (bare, no clearance) stands on a rock cell of the truth map.
+struct FieldRun {
+  Run run;
+  int ticks{0}, ticks_on_rock{0};
+  long safe_ticks{0};
+};
+FieldRun DriveRockField(unsigned seed, int rocks, bool check_drive) {
+  World w(120, 0.5);
+  w.range_m = 10.0;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> ux(12.0, 40.0), uy(14.0, 26.0);
+  for (int k = 0; k < rocks; ++k) w.Rock({ux(rng), uy(rng)}, 0.2, 90.0f);
+  NavParams p;
+  p.manager.initial_mode = Mode::kSafe;
+  p.map_server.waypoint_reached_m = 0.5;
+  ApplyRoverLimits({.half_width_m = 1.6,
+                    .min_turn_radius_m = 0.0,
+                    .max_yaw_rate_radps = 0.6,
+                    .track_m = 2.8,
+                    .wheel_width_m = 0.4,
+                    .length_m = 3.3},
+                   &p);
+  p.safe.astar.straddle.obstacle_cost = 90.0;
+  p.map_server.safe_straddle_cost = 90.0;
+  p.safe.check_drive = check_drive;
+  StraddleParams bare = p.safe.astar.straddle;
+  bare.margin_m = 0.0;
+  Navigator nav(p);
+  FieldRun f;
+  f.run = Drive(&nav, &w, MakePose2(4.0, 20.0, 0.0), {46.0, 20.0}, 400.0, {},
+                [&](const Eigen::Isometry2d& X) {
+                  ++f.ticks;
+                  f.ticks_on_rock += !TracksClearAt(w.truth, "cost", bare, X);
+                });
+  f.safe_ticks = std::count(f.run.modes.begin(), f.run.modes.end(), Mode::kSafe);
+  return f;
+}
+
+TEST_CASE("Through fields of straddle-only rocks the safe mode never drives a wheel onto one") {
+  int reached = 0, on_rock_unchecked = 0;
+  for (const int rocks : {40, 60, 80})
+    for (unsigned seed = 1; seed <= 4; ++seed) {
+      const FieldRun f = DriveRockField(seed, rocks, true);
+      INFO(rocks, " rocks, seed ", seed, ": final position ", f.run.final_W.transpose(),
+           ", safe-mode ticks ", f.safe_ticks, " of ", f.run.modes.size(), ", on a rock ",
+           f.ticks_on_rock, " of ", f.ticks);
+      reached += f.run.reached;
+      CHECK(f.run.reached);
+      CHECK(f.safe_ticks == static_cast<long>(f.run.modes.size()));  // no escalation
+      CHECK(f.ticks > 100);
+      CHECK(f.ticks_on_rock == 0);
+      on_rock_unchecked += DriveRockField(seed, rocks, false).ticks_on_rock;
+    }
+  CHECK(reached == 12);
+  // pure pursuit unchecked cuts the corners the planner threaded between the rocks
+  CHECK(on_rock_unchecked > 0);
 }
 
 TEST_CASE("The conservative mode detours around cost above its tolerance") {

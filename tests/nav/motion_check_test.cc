@@ -161,3 +161,79 @@ TEST_CASE("A turn checked with extra clearance judges the start pose with the pl
 
 }  // namespace
 }  // namespace rover::nav
+
+namespace rover::nav {
+namespace {
+
+PurePursuitParams Pursuit() {
+  PurePursuitParams p;
+  p.lookahead_gain_s = 0.0;
+  p.min_lookahead_m = 1.0;
+  p.max_lookahead_m = 1.0;
+  return p;
+}
+
+TEST_CASE("A pursuit rollout on a straight path stays on it and keeps its heading") {
+  const Path2 path{{0.0, 5.0}, {20.0, 5.0}};
+  MotionCheckParams params;
+  const auto poses =
+      RolloutPursuit(MakePose2(2.0, 5.0, 0.0), path, 0.5, 0.5, Pursuit(), {}, 2.0, params);
+  REQUIRE(poses.size() == 20);
+  for (const auto& X : poses) {
+    CHECK(X.translation().y() == doctest::Approx(5.0).epsilon(1e-9));
+    CHECK(Yaw(X) == doctest::Approx(0.0).epsilon(1e-9));
+  }
+  CHECK(poses.back().translation().x() == doctest::Approx(3.0).epsilon(1e-9));  // 0.5 m/s × 2 s
+}
+
+TEST_CASE("A pursuit rollout from beside the path closes on it, unlike the constant first arc") {
+  // 0.3 m left of the path: pure pursuit steers right at full lock and then straightens, so the
+  // rollout ends nearer the path and nearer its heading than holding the first command would
+  const Path2 path{{0.0, 5.0}, {20.0, 5.0}};
+  const Eigen::Isometry2d X0 = MakePose2(2.0, 5.3, 0.0);
+  MotionCheckParams params;
+  const auto poses = RolloutPursuit(X0, path, 0.8, 0.8, Pursuit(), {}, 1.5, params);
+  REQUIRE(!poses.empty());
+  const double end_offset = std::abs(poses.back().translation().y() - 5.0);
+  CHECK(end_offset < 0.2);
+  PurePursuitState state;
+  const auto first = PurePursuitStep(X0, path, 0.8, 0.8, Pursuit(), &state);
+  const auto arc = ProjectCommand(X0, first.cmd, 1.5, params);
+  CHECK(Yaw(arc.back()) < -0.25);  // the held arc keeps turning right
+  CHECK(std::abs(Yaw(poses.back())) < std::abs(Yaw(arc.back())) - 0.1);
+  CHECK(end_offset < std::abs(arc.back().translation().y() - 5.0));
+  // the closed loop never crosses the path by more than a few centimetres
+  for (const auto& X : poses) CHECK(X.translation().y() > 5.0 - 0.05);
+}
+
+TEST_CASE("A pursuit rollout stops at the path's end and is empty for an empty path") {
+  const Path2 path{{0.0, 0.0}, {1.0, 0.0}};
+  MotionCheckParams params;
+  const auto poses =
+      RolloutPursuit(MakePose2(0.0, 0.0, 0.0), path, 0.5, 0.5, Pursuit(), {}, 10.0, params);
+  REQUIRE(!poses.empty());
+  CHECK(poses.size() < 100);  // 10 s would be 100 steps
+  CHECK(poses.back().translation().x() <= 1.0 + 0.05);
+  CHECK(RolloutPursuit(MakePose2(0, 0, 0), Path2{}, 0.5, 0.5, Pursuit(), {}, 1.0, params).empty());
+}
+
+TEST_CASE("Poses are clear unless a track meets a rock, and the start pose's own block exempts") {
+  const Eigen::Vector2d p(10.0, 10.0);
+  // a rock under the right track 2.5 m ahead of the centre (the tracks reach 1.65 m)
+  const GridMap map = MapWithRock(p + Eigen::Vector2d(2.5, -1.4));
+  const Eigen::Isometry2d X = MakePose2(p.x(), p.y(), 0.0);
+  MotionCheckParams params;
+  DriveCommand ahead;
+  ahead.v_mps = 0.8;
+  Eigen::Vector2d blocking(0, 0);
+  CHECK_FALSE(
+      PosesClear(map, "cost", Rover(), X, ProjectCommand(X, ahead, 1.5, params), &blocking));
+  CHECK((blocking - (p + Eigen::Vector2d(2.5, -1.4))).norm() < 0.1);
+  CHECK(PosesClear(map, "cost", Rover(), X, ProjectCommand(X, ahead, 0.5, params)));  // 0.4 m
+  // standing with the rock under the track already: nothing is refused
+  const Eigen::Isometry2d on = MakePose2(p.x() + 1.5, p.y(), 0.0);
+  CHECK(PosesClear(map, "cost", Rover(), on, ProjectCommand(on, ahead, 1.5, params)));
+}
+
+}  // namespace
+}  // namespace rover::nav
