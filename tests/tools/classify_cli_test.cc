@@ -388,3 +388,24 @@ TEST_CASE("The VLM key never appears in any output, and a cache replay repeats t
   fs::remove_all(dir);
   fs::remove_all(terrain_cache);
 }
+
+TEST_CASE("challenging-2's geometric slope value keeps the paper's proportion to the presets") {
+  // Table I: challenging-2 (10 octaves, lacunarity 1.5, 1 m) 20.5 deg is 3.2x rocky-3 (same height
+  // variation and rock cover) 6.4 deg and 0.70x challenging-3 29.3 deg. With the generator's
+  // default persistence 0.5 ours was 0.98x rocky-3 at this pose (2.65 vs 2.72 deg); with the
+  // preset's 0.9 it is 2.6x (6.95 deg) and 0.89x challenging-3 (7.82 deg).
+  const fs::path dir = TempDir("slope");
+  const std::string env = "ROVER_CACHE_DIR=" + (dir / "terrain").string();
+  auto slope_at_first_survey_pose = [&](const std::string& scene) {
+    const Run r =
+        Rover("classify " + scene + " --pose 20,20,0.7854 --classifier geometric", dir, env);
+    REQUIRE_MESSAGE(r.exit_code == 0, r.err);
+    return json::parse(r.out)["geometric_metrics"]["mean_slope_deg"].get<double>();
+  };
+  const double rough = slope_at_first_survey_pose("challenging-2");
+  const double rocky = slope_at_first_survey_pose("rocky-3");
+  const double difficult = slope_at_first_survey_pose("challenging-3");
+  CHECK(rough >= 2.0 * rocky);
+  CHECK(rough <= difficult);
+  fs::remove_all(dir);
+}
