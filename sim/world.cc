@@ -8,6 +8,7 @@
 #include <btBulletDynamicsCommon.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -166,6 +167,15 @@ struct World::Impl {
   bool CheckBlowUp();
   void UpdateState();
   double RayCast(const btVector3& o, const btVector3& d, double max_range) const;
+  // the nearest rock hit of the ray before `bound`, else `bound`
+  double RockRay(const btVector3& o, const btVector3& d, double bound) const;
+  // the terrain's first hit along the ray within t_limit, and the exit of the tile it lies in
+  struct TerrainRayHit {
+    bool hit{false};
+    double t{0.0};
+    double tile_exit{0.0};
+  };
+  TerrainRayHit TerrainRay(const btVector3& o, const btVector3& d, double t_limit) const;
   double RayCastBullet(const btCollisionWorld& w, const btVector3& o, const btVector3& d,
                        double max_range) const;
 
@@ -206,6 +216,17 @@ struct World::Impl {
   double rock_bin_m{2.0};
   int rock_bins_x{0}, rock_bins_y{0};
   std::vector<std::vector<int>> rock_bins;
+  // the same bins flattened for the ray caster: bin b's spheres are
+  // ray_spheres[ray_bin_start[b] .. ray_bin_start[b + 1]), ray_bin_top_z[b] their highest top
+  struct RaySphere {
+    Eigen::Vector3d center_W;
+    double radius_m;
+    double top_z_m;
+    int rock;  // index into rocks
+  };
+  std::vector<RaySphere> ray_spheres;
+  std::vector<int> ray_bin_start;
+  std::vector<double> ray_bin_top_z;
   std::vector<int> rock_index_of_id;  // rock id → index into rocks (−1 none)
 
   // rover
@@ -398,6 +419,17 @@ void World::Impl::BuildRocks() {
                               rock_bins_y - 1);
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) rock_bins[y * rock_bins_x + x].push_back(k);
+  }
+  ray_bin_start.assign(rock_bins.size() + 1, 0);
+  ray_bin_top_z.assign(rock_bins.size(), -std::numeric_limits<double>::infinity());
+  ray_spheres.clear();
+  for (std::size_t b = 0; b < rock_bins.size(); ++b) {
+    for (int k : rock_bins[b]) {
+      const RockBody& rb = rocks[k];
+      ray_spheres.push_back({rb.center_W, rb.radius_m, rb.top_z_m, k});
+      ray_bin_top_z[b] = std::max(ray_bin_top_z[b], rb.top_z_m);
+    }
+    ray_bin_start[b + 1] = static_cast<int>(ray_spheres.size());
   }
 }
 
@@ -960,45 +992,68 @@ void World::Impl::UpdateState() {
 }
 
 double World::Impl::RayCast(const btVector3& o, const btVector3& d, double max_range) const {
-  // rocks first: walk the rock bins along the ray (2D DDA), stop once a hit is nearer than the
-  // next bin
-  double best = max_range;
+  // The first hit is the nearer of the rocks' and the terrain's. The terrain goes first: a ray
+  // that meets the ground need not look for rocks beyond the ground's tile, and most rays meet
+  // it. The result is the one of walking the rocks over the whole range first and the terrain
+  // up to the nearest rock after (the terrain's hit is computed over a segment that ends at the
+  // nearer of its tile's exit and that rock, so a rock before the ground's tile exit casts the
+  // terrain again with that bound).
+  const TerrainRayHit ground = TerrainRay(o, d, max_range);
+  const double bound =
+      ground.hit ? std::min(max_range, std::max(ground.tile_exit, ground.t)) : max_range;
+  const double rock = RockRay(o, d, bound);
+  if (rock < bound) {
+    double best = rock;
+    const TerrainRayHit clipped = TerrainRay(o, d, rock);
+    if (clipped.hit && clipped.t < best) best = clipped.t;
+    return best < max_range ? best : -1.0;
+  }
+  return ground.hit && ground.t < max_range ? ground.t : -1.0;
+}
+
+double World::Impl::RockRay(const btVector3& o, const btVector3& d, double bound) const {
+  // walk the rock bins along the ray (2D DDA), stop once a hit is nearer than the next bin
+  double best = bound;
   const double ox = o.x(), oy = o.y(), dx = d.x(), dy = d.y();
-  {
-    int bx = static_cast<int>(std::floor(ox / rock_bin_m));
-    int by = static_cast<int>(std::floor(oy / rock_bin_m));
-    const int step_x = dx > 0 ? 1 : -1, step_y = dy > 0 ? 1 : -1;
-    const double inf = std::numeric_limits<double>::infinity();
-    const double t_dx = std::abs(dx) > 1e-12 ? rock_bin_m / std::abs(dx) : inf;
-    const double t_dy = std::abs(dy) > 1e-12 ? rock_bin_m / std::abs(dy) : inf;
-    double t_nx =
-        std::abs(dx) > 1e-12
-            ? ((dx > 0 ? (bx + 1) * rock_bin_m - ox : ox - bx * rock_bin_m) / std::abs(dx))
-            : inf;
-    double t_ny =
-        std::abs(dy) > 1e-12
-            ? ((dy > 0 ? (by + 1) * rock_bin_m - oy : oy - by * rock_bin_m) / std::abs(dy))
-            : inf;
-    double t_enter = 0.0;
-    const Eigen::Vector3d oe(o.x(), o.y(), o.z()), de(d.x(), d.y(), d.z());
-    while (t_enter < best) {
-      if (bx >= 0 && by >= 0 && bx < rock_bins_x && by < rock_bins_y) {
-        for (int k : rock_bins[by * rock_bins_x + bx]) {
-          const RockBody& rb = rocks[k];
+  int bx = static_cast<int>(std::floor(ox / rock_bin_m));
+  int by = static_cast<int>(std::floor(oy / rock_bin_m));
+  const int step_x = dx > 0 ? 1 : -1, step_y = dy > 0 ? 1 : -1;
+  const double inf = std::numeric_limits<double>::infinity();
+  const double t_dx = std::abs(dx) > 1e-12 ? rock_bin_m / std::abs(dx) : inf;
+  const double t_dy = std::abs(dy) > 1e-12 ? rock_bin_m / std::abs(dy) : inf;
+  double t_nx = std::abs(dx) > 1e-12
+                    ? ((dx > 0 ? (bx + 1) * rock_bin_m - ox : ox - bx * rock_bin_m) / std::abs(dx))
+                    : inf;
+  double t_ny = std::abs(dy) > 1e-12
+                    ? ((dy > 0 ? (by + 1) * rock_bin_m - oy : oy - by * rock_bin_m) / std::abs(dy))
+                    : inf;
+  double t_enter = 0.0;
+  const Eigen::Vector3d oe(o.x(), o.y(), o.z()), de(d.x(), d.y(), d.z());
+  while (t_enter < best) {
+    if (bx >= 0 && by >= 0 && bx < rock_bins_x && by < rock_bins_y) {
+      const int bin = by * rock_bins_x + bx;
+      // the ray crosses the bin wholly above its highest rock: no rock of it can be hit here
+      // (a rock's hit lies in the bin under the hit point, and every bin its disc overlaps
+      // lists it)
+      const double t_leave = std::min({t_nx, t_ny, best});
+      const double z_low = std::min(oe.z() + t_enter * de.z(), oe.z() + t_leave * de.z());
+      if (!(z_low > ray_bin_top_z[bin] + 1e-3)) {
+        for (int r = ray_bin_start[bin]; r < ray_bin_start[bin + 1]; ++r) {
+          const RaySphere& sp = ray_spheres[r];
           // bounding sphere
-          const Eigen::Vector3d oc = oe - rb.center_W;
-          const double b = oc.dot(de), c = oc.squaredNorm() - rb.radius_m * rb.radius_m;
+          const Eigen::Vector3d oc = oe - sp.center_W;
+          const double b = oc.dot(de), c = oc.squaredNorm() - sp.radius_m * sp.radius_m;
           if (c > 0 && (b > 0 || b * b - c < 0)) continue;
           {
             // the chord through the sphere wholly above the rock's top: a miss (rocks are flatter
             // than their spheres, and lidar rays skim the ground above most of them)
             const double root = std::sqrt(std::max(0.0, b * b - c));
             const double ta = std::max(0.0, -b - root), tb = std::min(best, -b + root);
-            if (oe.z() + ta * de.z() > rb.top_z_m && oe.z() + tb * de.z() > rb.top_z_m) continue;
+            if (oe.z() + ta * de.z() > sp.top_z_m && oe.z() + tb * de.z() > sp.top_z_m) continue;
           }
           // exact convex polytope: clip the ray by every face plane
           double t0 = 0.0, t1 = best;
-          for (const auto& pl : rb.planes_W) {
+          for (const auto& pl : rocks[sp.rock].planes_W) {
             const double denom = pl.x() * de.x() + pl.y() * de.y() + pl.z() * de.z();
             const double dist = pl.x() * oe.x() + pl.y() * oe.y() + pl.z() * oe.z() + pl.w();
             if (std::abs(denom) < 1e-15) {
@@ -1018,82 +1073,85 @@ double World::Impl::RayCast(const btVector3& o, const btVector3& d, double max_r
           if (t0 <= t1 && t0 < best) best = t0;
         }
       }
-      // next bin; outside the bin grid on a ray moving away, stop
-      if (t_nx < t_ny) {
-        t_enter = t_nx;
-        t_nx += t_dx;
-        bx += step_x;
-      } else {
-        t_enter = t_ny;
-        t_ny += t_dy;
-        by += step_y;
-      }
-      if (t_enter == inf) break;
-      if ((bx < 0 && step_x < 0) || (by < 0 && step_y < 0) || (bx >= rock_bins_x && step_x > 0) ||
-          (by >= rock_bins_y && step_y > 0))
-        break;
     }
+    // next bin; outside the bin grid on a ray moving away, stop
+    if (t_nx < t_ny) {
+      t_enter = t_nx;
+      t_nx += t_dx;
+      bx += step_x;
+    } else {
+      t_enter = t_ny;
+      t_ny += t_dy;
+      by += step_y;
+    }
+    if (t_enter == inf) break;
+    if ((bx < 0 && step_x < 0) || (by < 0 && step_y < 0) || (bx >= rock_bins_x && step_x > 0) ||
+        (by >= rock_bins_y && step_y > 0))
+      break;
   }
-  // terrain: tiles in order along the ray, each clipped to its xy box; the first hit ends it
-  {
-    const double inf = std::numeric_limits<double>::infinity();
-    const double tile_x0 = mesh_min.x(), tile_y0 = mesh_min.y();
-    // clip the ray to the mesh box
-    double t_lo = 0.0, t_hi = best;
-    for (int a = 0; a < 2; ++a) {
-      const double oa = a == 0 ? ox : oy, da = a == 0 ? dx : dy;
-      const double lo = a == 0 ? mesh_min.x() : mesh_min.y(),
-                   hi = a == 0 ? mesh_max.x() : mesh_max.y();
-      if (std::abs(da) < 1e-12) {
-        if (oa < lo || oa > hi) return best < max_range ? best : -1.0;
-        continue;
-      }
-      double ta = (lo - oa) / da, tb = (hi - oa) / da;
-      if (ta > tb) std::swap(ta, tb);
-      t_lo = std::max(t_lo, ta);
-      t_hi = std::min(t_hi, tb);
+  return best;
+}
+
+World::Impl::TerrainRayHit World::Impl::TerrainRay(const btVector3& o, const btVector3& d,
+                                                   double t_limit) const {
+  // tiles in order along the ray, each clipped to its xy box; the first hit ends it
+  TerrainRayHit out;
+  const double ox = o.x(), oy = o.y(), dx = d.x(), dy = d.y();
+  const double inf = std::numeric_limits<double>::infinity();
+  const double tile_x0 = mesh_min.x(), tile_y0 = mesh_min.y();
+  // clip the ray to the mesh box
+  double t_lo = 0.0, t_hi = t_limit;
+  for (int a = 0; a < 2; ++a) {
+    const double oa = a == 0 ? ox : oy, da = a == 0 ? dx : dy;
+    const double lo = a == 0 ? mesh_min.x() : mesh_min.y(),
+                 hi = a == 0 ? mesh_max.x() : mesh_max.y();
+    if (std::abs(da) < 1e-12) {
+      if (oa < lo || oa > hi) return out;
+      continue;
     }
-    if (t_lo <= t_hi) {
-      const double px = ox + t_lo * dx, py = oy + t_lo * dy;
-      int tx = std::clamp(static_cast<int>((px - tile_x0) / tile_size_m), 0, tiles_x - 1);
-      int ty = std::clamp(static_cast<int>((py - tile_y0) / tile_size_m), 0, tiles_y - 1);
-      const int step_x = dx > 0 ? 1 : -1, step_y = dy > 0 ? 1 : -1;
-      double t_cur = t_lo;
-      while (t_cur <= t_hi && tx >= 0 && ty >= 0 && tx < tiles_x && ty < tiles_y) {
-        // exit of this tile
-        const double ex = std::abs(dx) > 1e-12
-                              ? ((tile_x0 + (tx + (dx > 0 ? 1 : 0)) * tile_size_m) - ox) / dx
-                              : inf;
-        const double ey = std::abs(dy) > 1e-12
-                              ? ((tile_y0 + (ty + (dy > 0 ? 1 : 0)) * tile_size_m) - oy) / dy
-                              : inf;
-        const double t_exit = std::min({ex, ey, t_hi});
-        const Tile& tile = tiles[ty * tiles_x + tx];
-        // skip the tile when the ray segment passes wholly above or below it
-        const double z_a = o.z() + t_cur * d.z(), z_b = o.z() + t_exit * d.z();
-        if (std::min(z_a, z_b) <= tile.max_z + 1e-3 && std::max(z_a, z_b) >= tile.min_z - 1e-3) {
-          const double pad = 1e-3;
-          const double ta = std::max(0.0, t_cur - pad), tb = t_exit + pad;
-          const btVector3 from = o + d * static_cast<btScalar>(ta);
-          const btVector3 to = o + d * static_cast<btScalar>(tb);
-          ClosestTriangleHit cb(from, to);
-          const_cast<btBvhTriangleMeshShape*>(tile.shape.get())->performRaycast(&cb, from, to);
-          if (cb.hit) {
-            const double th = ta + cb.m_hitFraction * (tb - ta);
-            if (th < best) best = th;
-            break;
-          }
-        }
-        if (t_exit >= t_hi) break;
-        if (ex < ey)
-          tx += step_x;
-        else
-          ty += step_y;
-        t_cur = t_exit;
-      }
-    }
+    double ta = (lo - oa) / da, tb = (hi - oa) / da;
+    if (ta > tb) std::swap(ta, tb);
+    t_lo = std::max(t_lo, ta);
+    t_hi = std::min(t_hi, tb);
   }
-  return best < max_range ? best : -1.0;
+  if (t_lo > t_hi) return out;
+  const double px = ox + t_lo * dx, py = oy + t_lo * dy;
+  int tx = std::clamp(static_cast<int>((px - tile_x0) / tile_size_m), 0, tiles_x - 1);
+  int ty = std::clamp(static_cast<int>((py - tile_y0) / tile_size_m), 0, tiles_y - 1);
+  const int step_x = dx > 0 ? 1 : -1, step_y = dy > 0 ? 1 : -1;
+  double t_cur = t_lo;
+  while (t_cur <= t_hi && tx >= 0 && ty >= 0 && tx < tiles_x && ty < tiles_y) {
+    // exit of this tile
+    const double ex =
+        std::abs(dx) > 1e-12 ? ((tile_x0 + (tx + (dx > 0 ? 1 : 0)) * tile_size_m) - ox) / dx : inf;
+    const double ey =
+        std::abs(dy) > 1e-12 ? ((tile_y0 + (ty + (dy > 0 ? 1 : 0)) * tile_size_m) - oy) / dy : inf;
+    const double t_exit = std::min({ex, ey, t_hi});
+    const Tile& tile = tiles[ty * tiles_x + tx];
+    // skip the tile when the ray segment passes wholly above or below it
+    const double z_a = o.z() + t_cur * d.z(), z_b = o.z() + t_exit * d.z();
+    if (std::min(z_a, z_b) <= tile.max_z + 1e-3 && std::max(z_a, z_b) >= tile.min_z - 1e-3) {
+      const double pad = 1e-3;
+      const double ta = std::max(0.0, t_cur - pad), tb = t_exit + pad;
+      const btVector3 from = o + d * static_cast<btScalar>(ta);
+      const btVector3 to = o + d * static_cast<btScalar>(tb);
+      ClosestTriangleHit cb(from, to);
+      const_cast<btBvhTriangleMeshShape*>(tile.shape.get())->performRaycast(&cb, from, to);
+      if (cb.hit) {
+        out.hit = true;
+        out.t = ta + cb.m_hitFraction * (tb - ta);
+        out.tile_exit = t_exit;
+        return out;
+      }
+    }
+    if (t_exit >= t_hi) break;
+    if (ex < ey)
+      tx += step_x;
+    else
+      ty += step_y;
+    t_cur = t_exit;
+  }
+  return out;
 }
 
 double World::Impl::RayCastBullet(const btCollisionWorld& w, const btVector3& o, const btVector3& d,
@@ -1198,13 +1256,16 @@ void ParallelFor(int n, int threads, const Fn& fn) {
     fn(0, 0, n);
     return;
   }
+  // chunks handed out in order to whichever thread is free: the costly rays (those that reach
+  // far) bunch together in a scan, and on a shared machine one thread may be descheduled
+  constexpr int kChunk = 512;
+  std::atomic<int> next{0};
+  const auto work = [&](int k) {
+    for (int b; (b = next.fetch_add(kChunk)) < n;) fn(k, b, std::min(n, b + kChunk));
+  };
   std::vector<std::thread> pool;
-  const int chunk = (n + threads - 1) / threads;
-  for (int k = 1; k < threads; ++k) {
-    const int b = std::min(n, k * chunk), e = std::min(n, (k + 1) * chunk);
-    pool.emplace_back([&fn, k, b, e] { fn(k, b, e); });
-  }
-  fn(0, 0, std::min(n, chunk));
+  for (int k = 1; k < threads; ++k) pool.emplace_back(work, k);
+  work(0);
   for (auto& th : pool) th.join();
 }
 
