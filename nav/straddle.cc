@@ -48,27 +48,56 @@ std::vector<std::uint8_t> StraddleMasks(const GridMap& map, const std::string& l
   const double inner = 0.5 * (params.track_m - params.wheel_width_m) - params.margin_m;
   const double outer = 0.5 * (params.track_m + params.wheel_width_m) + params.margin_m;
   const double half_length = 0.5 * params.length_m;
+  // per heading: the stencil of offsets as runs along x, spread by a difference array per row
+  // (each obstacle adds +1 where a run starts and −1 past its end, a prefix sum counts the runs
+  // covering a cell); the same cells as writing every offset of every obstacle
+  std::vector<int> cover(static_cast<std::size_t>(sx + 1) * sy);
   for (int k = 0; k < kStraddleHeadings; ++k) {
     const double th = k * std::numbers::pi / kStraddleHeadings;
     const double c = std::cos(th), s = std::sin(th);
     const double e = 0.5 * res * (std::abs(c) + std::abs(s));  // a cell's projected half-extent
     const int reach = static_cast<int>(std::ceil((std::hypot(half_length, outer) + e) / res));
-    // offsets o (obstacle − rover centre, in cells) that put the obstacle under a track
-    std::vector<Eigen::Vector2i> stencil;
-    for (int oy = -reach; oy <= reach; ++oy)
-      for (int ox = -reach; ox <= reach; ++ox) {
-        const double along = (ox * c + oy * s) * res, lateral = (-ox * s + oy * c) * res;
-        if (std::abs(along) > half_length + e) continue;
-        const double l = std::abs(lateral);
-        if (l + e < inner || l - e > outer) continue;
-        stencil.emplace_back(ox, oy);
+    // offsets o (obstacle − rover centre, in cells) that put the obstacle under a track, as
+    // runs [ox_first, ox_last] on row oy
+    struct Run {
+      int oy, ox_first, ox_last;
+    };
+    std::vector<Run> runs;
+    for (int oy = -reach; oy <= reach; ++oy) {
+      bool open = false;
+      for (int ox = -reach; ox <= reach + 1; ++ox) {
+        bool in = false;
+        if (ox <= reach) {
+          const double along = (ox * c + oy * s) * res, lateral = (-ox * s + oy * c) * res;
+          const double l = std::abs(lateral);
+          in = std::abs(along) <= half_length + e && !(l + e < inner || l - e > outer);
+        }
+        if (in && !open) runs.push_back({oy, ox, ox});
+        if (in) runs.back().ox_last = ox;
+        open = in;
       }
-    const std::uint8_t bit = static_cast<std::uint8_t>(1u << k);
+    }
+    // the rover centres x = q − o of each obstacle q, run by run
+    std::fill(cover.begin(), cover.end(), 0);
     for (int i : obstacles) {
       const int qx = i % sx, qy = i / sx;
-      for (const auto& o : stencil) {
-        const int x = qx - o.x(), y = qy - o.y();
-        if (x >= 0 && y >= 0 && x < sx && y < sy) masks[y * sx + x] |= bit;
+      for (const Run& r : runs) {
+        const int y = qy - r.oy;
+        if (y < 0 || y >= sy) continue;
+        const int x0 = std::max(0, qx - r.ox_last), x1 = std::min(sx - 1, qx - r.ox_first);
+        if (x0 > x1) continue;
+        int* row = &cover[static_cast<std::size_t>(y) * (sx + 1)];
+        ++row[x0];
+        --row[x1 + 1];
+      }
+    }
+    const std::uint8_t bit = static_cast<std::uint8_t>(1u << k);
+    for (int y = 0; y < sy; ++y) {
+      const int* row = &cover[static_cast<std::size_t>(y) * (sx + 1)];
+      int count = 0;
+      for (int x = 0; x < sx; ++x) {
+        count += row[x];
+        if (count > 0) masks[y * sx + x] |= bit;
       }
     }
   }

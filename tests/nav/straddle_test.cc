@@ -2,6 +2,9 @@
 
 #include <doctest/doctest.h>
 
+#include <bit>
+#include <cmath>
+#include <numbers>
 #include <random>
 
 #include "nav/astar.h"
@@ -154,6 +157,80 @@ TEST_CASE("the exact-pose track test agrees with the heading masks at every bin'
     }
   }
   CHECK(blocked > compared / 20);  // the comparison saw blocked poses, not only clear ones
+}
+
+// the masks by their definition: every offset of the stencil written for every obstacle cell
+// (straddle cells and the edges of lethal regions), the way StraddleMasks once computed them
+std::vector<std::uint8_t> BruteForceMasks(const GridMap& map, double lethal_cost,
+                                          const StraddleParams& p) {
+  const int sx = map.size_x(), sy = map.size_y();
+  const auto& cost = map.layer("cost");
+  std::vector<std::uint8_t> masks(static_cast<std::size_t>(sx) * sy, 0);
+  const auto lethal = [&](int x, int y) { return cost[y * sx + x] >= lethal_cost; };
+  const double res = map.resolution_m();
+  const double inner = 0.5 * (p.track_m - p.wheel_width_m) - p.margin_m;
+  const double outer = 0.5 * (p.track_m + p.wheel_width_m) + p.margin_m;
+  const double half_length = 0.5 * p.length_m;
+  for (int qy = 0; qy < sy; ++qy)
+    for (int qx = 0; qx < sx; ++qx) {
+      const float v = cost[qy * sx + qx];
+      if (v < p.obstacle_cost) continue;
+      if (v >= lethal_cost && qx > 0 && qy > 0 && qx < sx - 1 && qy < sy - 1 &&
+          lethal(qx - 1, qy) && lethal(qx + 1, qy) && lethal(qx, qy - 1) && lethal(qx, qy + 1))
+        continue;  // inside a lethal region
+      for (int k = 0; k < kStraddleHeadings; ++k) {
+        const double th = k * std::numbers::pi / kStraddleHeadings;
+        const double c = std::cos(th), s = std::sin(th);
+        const double e = 0.5 * res * (std::abs(c) + std::abs(s));
+        const int reach = static_cast<int>(std::ceil((std::hypot(half_length, outer) + e) / res));
+        for (int oy = -reach; oy <= reach; ++oy)
+          for (int ox = -reach; ox <= reach; ++ox) {
+            const double along = (ox * c + oy * s) * res, lateral = (-ox * s + oy * c) * res;
+            if (std::abs(along) > half_length + e) continue;
+            const double l = std::abs(lateral);
+            if (l + e < inner || l - e > outer) continue;
+            const int x = qx - ox, y = qy - oy;
+            if (x >= 0 && y >= 0 && x < sx && y < sy) masks[y * sx + x] |= 1u << k;
+          }
+      }
+    }
+  return masks;
+}
+
+TEST_CASE("the heading masks equal the stencil written cell by cell on random maps") {
+  std::mt19937 rng(11);
+  int blocked_bits = 0, compared = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    const double res = trial % 3 == 0 ? 0.1 : trial % 3 == 1 ? 0.2 : 0.15;
+    GridMap map = EmptyMap(trial % 2 ? 9.0 : 12.0, trial % 2 ? 11.0 : 7.0, res);
+    auto& cost = map.layer("cost");
+    std::uniform_int_distribution<int> cell(0, map.size_x() * map.size_y() - 1);
+    // scattered step cells, a few lethal blocks (interior cells must not count), unknown cells
+    for (int i = 0; i < 25; ++i) cost[cell(rng)] = 95.0f;
+    for (int i = 0; i < 3; ++i) {
+      const int c0 = cell(rng), x0 = c0 % map.size_x(), y0 = c0 / map.size_x();
+      for (int y = y0; y < std::min(map.size_y(), y0 + 6); ++y)
+        for (int x = x0; x < std::min(map.size_x(), x0 + 5); ++x)
+          cost[y * map.size_x() + x] = 100.0f;
+    }
+    for (int i = 0; i < 20; ++i) cost[cell(rng)] = -1.0f;
+    StraddleParams p = Rover();
+    std::uniform_real_distribution<double> jitter(-0.15, 0.15);
+    p.track_m += jitter(rng);
+    p.length_m += 4 * jitter(rng);
+    p.margin_m = std::max(0.0, p.margin_m + 0.5 * jitter(rng));
+    const auto masks = StraddleMasks(map, "cost", 100.0, p);
+    const auto brute = BruteForceMasks(map, 100.0, p);
+    REQUIRE(masks.size() == brute.size());
+    int mismatches = 0;
+    for (std::size_t i = 0; i < masks.size(); ++i) {
+      mismatches += masks[i] != brute[i];
+      blocked_bits += std::popcount(brute[i]);
+      compared += kStraddleHeadings;
+    }
+    CHECK(mismatches == 0);
+  }
+  CHECK(blocked_bits > compared / 10);  // the maps were far from empty
 }
 
 TEST_CASE("between two heading bins the exact-pose test sees a wheel the bins miss") {
