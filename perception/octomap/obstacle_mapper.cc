@@ -9,6 +9,7 @@
 #include <limits>
 #include <unordered_map>
 #include <utility>
+#include <vector>
 
 #include "perception/octomap/octree_crop.h"
 
@@ -23,6 +24,33 @@ octomap::OcTreeKey Unpack(std::uint64_t p) {
   return octomap::OcTreeKey(static_cast<octomap::key_type>(p >> 32),
                             static_cast<octomap::key_type>((p >> 16) & 0xffff),
                             static_cast<octomap::key_type>(p & 0xffff));
+}
+
+// Calls fn(node, key, depth) for every occupied leaf below `node` (at `depth`, centre `key`)
+// that overlaps the key box [lo, hi]: the leaves OcTree::begin_leafs_bbx(lo, hi) visits (the
+// same overlap test on the same child keys), less the unoccupied ones. A subtree whose root is
+// not occupied is skipped whole: an inner node holds the largest log-odds of its children
+// (updateInnerOccupancy, and the crop keeps it), so none of its leaves is occupied either.
+template <class Fn>
+void ForOccupiedLeavesIn(const octomap::OcTree& tree, const octomap::OcTreeNode* node,
+                         const octomap::OcTreeKey& key, unsigned depth,
+                         const octomap::OcTreeKey& lo, const octomap::OcTreeKey& hi, const Fn& fn) {
+  if (!tree.isNodeOccupied(node)) return;
+  if (depth >= tree.getTreeDepth() || !tree.nodeHasChildren(node)) {
+    fn(node, key, depth);
+    return;
+  }
+  const unsigned child_depth = depth + 1;
+  const octomap::key_type offset =
+      static_cast<octomap::key_type>((1u << (tree.getTreeDepth() - 1)) >> child_depth);
+  for (unsigned i = 0; i < 8; ++i) {
+    if (!tree.nodeChildExists(node, i)) continue;
+    octomap::OcTreeKey child;
+    octomap::computeChildKey(i, offset, key, child);
+    if (lo[0] <= child[0] + offset && hi[0] >= child[0] - offset && lo[1] <= child[1] + offset &&
+        hi[1] >= child[1] - offset && lo[2] <= child[2] + offset && hi[2] >= child[2] - offset)
+      ForOccupiedLeavesIn(tree, tree.getNodeChild(node, i), child, child_depth, lo, hi, fn);
+  }
 }
 
 }  // namespace
@@ -206,36 +234,43 @@ nav::GridMap ObstacleMapper::Extract(const Eigen::Vector3d& p_WR) {
                                  p_WR.z() - params_.height_span_m);
   const octomap::point3d bbx_max(hi.x() - 0.5 * res, hi.y() - 0.5 * res,
                                  p_WR.z() + params_.height_span_m);
-  for (auto it = octree.begin_leafs_bbx(bbx_min, bbx_max), end = octree.end_leafs_bbx(); it != end;
-       ++it) {
-    if (!octree.isNodeOccupied(*it)) continue;
-    // a leaf may be a merged block of voxels: spread it over the columns it covers (voxel
-    // edges lie on multiples of res, so rounding finds them exactly)
-    const double half = 0.5 * it.getSize();
-    float z_top = static_cast<float>(it.getZ() + half - 0.5 * res);
-    float z_bottom = static_cast<float>(it.getZ() - half + 0.5 * res);
-    // a single voxel with measured points: their true heights (merged blocks and voxels
-    // without a record keep the voxel centres)
-    if (it.getSize() < 1.5 * res) {
-      const auto found = tree_->z_range.find(Pack(it.getKey()));
-      if (found != tree_->z_range.end()) {
-        z_bottom = found->second.first;
-        z_top = found->second.second;
+  octomap::OcTreeKey key_min, key_max;
+  if (octree.getRoot() != nullptr && octree.coordToKeyChecked(bbx_min, key_min) &&
+      octree.coordToKeyChecked(bbx_max, key_max)) {
+    const auto leaf = [&](const octomap::OcTreeNode*, const octomap::OcTreeKey& key,
+                          unsigned depth) {
+      // a leaf may be a merged block of voxels: spread it over the columns it covers (voxel
+      // edges lie on multiples of res, so rounding finds them exactly)
+      const double size = octree.getNodeSize(depth);
+      const double x = octree.keyToCoord(key[0], depth), y = octree.keyToCoord(key[1], depth);
+      const double z = octree.keyToCoord(key[2], depth);
+      const double half = 0.5 * size;
+      float z_top = static_cast<float>(z + half - 0.5 * res);
+      float z_bottom = static_cast<float>(z - half + 0.5 * res);
+      // a single voxel with measured points: their true heights (merged blocks and voxels
+      // without a record keep the voxel centres)
+      if (size < 1.5 * res) {
+        const auto found = tree_->z_range.find(Pack(key));
+        if (found != tree_->z_range.end()) {
+          z_bottom = found->second.first;
+          z_top = found->second.second;
+        }
       }
-    }
-    const int fx0 = std::max(0, static_cast<int>(std::lround((it.getX() - half - lo.x()) / res)));
-    const int fy0 = std::max(0, static_cast<int>(std::lround((it.getY() - half - lo.y()) / res)));
-    const int fx1 =
-        std::min(fx_size, static_cast<int>(std::lround((it.getX() + half - lo.x()) / res)));
-    const int fy1 =
-        std::min(fy_size, static_cast<int>(std::lround((it.getY() + half - lo.y()) / res)));
-    for (int fy = fy0; fy < fy1; ++fy) {
-      for (int fx = fx0; fx < fx1; ++fx) {
-        const int index = fy * fx_size + fx;
-        if (std::isnan(top[index]) || z_top > top[index]) top[index] = z_top;
-        if (std::isnan(bottom[index]) || z_bottom < bottom[index]) bottom[index] = z_bottom;
+      const int fx0 = std::max(0, static_cast<int>(std::lround((x - half - lo.x()) / res)));
+      const int fy0 = std::max(0, static_cast<int>(std::lround((y - half - lo.y()) / res)));
+      const int fx1 = std::min(fx_size, static_cast<int>(std::lround((x + half - lo.x()) / res)));
+      const int fy1 = std::min(fy_size, static_cast<int>(std::lround((y + half - lo.y()) / res)));
+      for (int fy = fy0; fy < fy1; ++fy) {
+        for (int fx = fx0; fx < fx1; ++fx) {
+          const int index = fy * fx_size + fx;
+          if (std::isnan(top[index]) || z_top > top[index]) top[index] = z_top;
+          if (std::isnan(bottom[index]) || z_bottom < bottom[index]) bottom[index] = z_bottom;
+        }
       }
-    }
+    };
+    const unsigned root_key = 1u << (octree.getTreeDepth() - 1);
+    ForOccupiedLeavesIn(octree, octree.getRoot(), octomap::OcTreeKey(root_key, root_key, root_key),
+                        0, key_min, key_max, leaf);
   }
   ExtractObstacles(top, bottom, fine, params_, &grid);
   return grid;
