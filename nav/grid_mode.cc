@@ -49,6 +49,10 @@ GridModeParams ConservativeModeDefaults() {
   p.astar.inflation_band_weight = 2.0;
   p.cost_tolerance = 70.0;
   p.pursuit.max_lookahead_m = 2.0;
+  p.check_drive = false;
+  p.exact_track_checks = false;
+  p.astar.check_turn_sweep = false;
+  p.motion_check.track_margin_m = p.astar.straddle.margin_m;
   return p;
 }
 
@@ -97,8 +101,11 @@ GridMode::PathState GridMode::CheckOnMap(const GridMap& map, const Eigen::Vector
     // at the path's exact heading, every 0.1 m (the masks' 22.5° bins let a smoothed path run
     // a wheel 0.37 m off where they test it)
     bool tracks_blocked = false;
-    if (arc - here.arc_length_m > params_.track_check_from_m && arc - last_track_arc >= 0.1 &&
-        params_.astar.straddle.enabled()) {
+    if (!params_.exact_track_checks) {
+      tracks_blocked = arc - here.arc_length_m > params_.track_check_from_m &&
+                       !TracksClear(map, masks_, path_[i], dir.x(), dir.y());
+    } else if (arc - here.arc_length_m > params_.track_check_from_m &&
+               arc - last_track_arc >= 0.1 && params_.astar.straddle.enabled()) {
       last_track_arc = arc;
       tracks_blocked =
           !TracksClearAt(map, "cost", CheckTracks(),
@@ -184,9 +191,11 @@ ModeOutput GridMode::Step(const ModeInput& in) {
     if (last_plan_.status == PlanStatus::kFound) {
       path_ = last_plan_.path_W;
       if (params_.smooth_path)
-        path_ = SmoothPathInFreeSpace(path_, *in.local_map, planner_.factors(), params_.smoothing,
-                                      &planner_.straddle_masks(), &params_.astar.straddle)
-                    .path_W;
+        path_ =
+            SmoothPathInFreeSpace(path_, *in.local_map, planner_.factors(), params_.smoothing,
+                                  &planner_.straddle_masks(),
+                                  params_.exact_track_checks ? &params_.astar.straddle : nullptr)
+                .path_W;
       own_plan_ = true;
       path_projected_ = last_plan_.goal_projected;
       planned_for_ = in.waypoint_W;

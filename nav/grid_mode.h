@@ -43,6 +43,9 @@ struct GridModeParams {
   /// (min_lookahead_m: the rover keeps to the checked path), and if that is refused too the rover
   /// stops and plans again from where it stands.
   bool check_drive{true};
+  /// The path check and the smoothing test the wheel tracks at the path's exact heading (every
+  /// 0.1 m), else with the planner's 22.5° heading-bin masks.
+  bool exact_track_checks{true};
   /// The path check tests the wheel tracks from this far ahead of the rover's projection on the
   /// path (the inflation from one half-width out, so the rover can back out of a band),
   /// 0..10 m.
@@ -69,6 +72,7 @@ struct GridModeParams {
     a->Visit("stop_distance_m", &stop_distance_m);
     a->Visit("check_motion", &check_motion);
     a->Visit("check_drive", &check_drive);
+    a->Visit("exact_track_checks", &exact_track_checks);
     a->Visit("track_check_from_m", &track_check_from_m);
     a->Visit("constrain_start_turns", &constrain_start_turns);
     a->Visit("motion_check", &motion_check);
@@ -82,7 +86,11 @@ struct GridModeParams {
 /// 0.8 m/s.
 GridModeParams SafeModeDefaults();
 /// The conservative mode's defaults: cost-weighted A* (α = 3), unknown cells costly, replan on
-/// cost ≥ 70, 0.5 m/s.
+/// cost ≥ 70, 0.5 m/s. On its 0.1 m costmap the drive check, the exact track checks and the A*
+/// turn sweep are off and the checks keep the planner's clearance (measured on rocky seeds 1–5:
+/// with them on, 1 of 5 runs reached the goal against 4 of 5 without; an 8-connected path on a
+/// fine grid turns at every other cell, and its wheel tracks are judged at headings the rover
+/// never holds).
 GridModeParams ConservativeModeDefaults();
 
 class GridMode final : public NavigationMode {
