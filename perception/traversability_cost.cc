@@ -81,20 +81,25 @@ nav::GridMap ComputeTraversabilityCost(const nav::GridMap& elevation,
       const int index = iy * sx + ix;
       if (std::isnan(height[index]) || std::isnan(fit.gx[index])) continue;
       const double gx = fit.gx[index], gy = fit.gy[index];
-      // step: spread of the heights about the footprint plane in the wheel window
+      // step: spread of the heights about the footprint plane in the wheel window (lo and hi
+      // are dead before any call, so that they stay in registers through the loop)
       double lo = 0.0, hi = 0.0;
-      for (int jy = std::max(0, iy - step_radius); jy <= std::min(sy - 1, iy + step_radius); ++jy) {
-        for (int jx = std::max(0, ix - step_radius); jx <= std::min(sx - 1, ix + step_radius);
-             ++jx) {
-          const float h = height[jy * sx + jx];
+      const float h_c = height[index];
+      const int jx0 = std::max(0, ix - step_radius), jx1 = std::min(sx - 1, ix + step_radius);
+      const int jy0 = std::max(0, iy - step_radius), jy1 = std::min(sy - 1, iy + step_radius);
+      for (int jy = jy0; jy <= jy1; ++jy) {
+        const float* row = &height[static_cast<std::size_t>(jy) * sx];
+        const double ty = gy * (jy - iy);
+        for (int jx = jx0; jx <= jx1; ++jx) {
+          const float h = row[jx];
           if (std::isnan(h)) continue;
-          const double r = h - (gx * (jx - ix) + gy * (jy - iy)) * res - height[index];
-          lo = std::min(lo, r);
-          hi = std::max(hi, r);
+          const double r = h - (gx * (jx - ix) + ty) * res - h_c;
+          lo = r < lo ? r : lo;
+          hi = hi < r ? r : hi;
         }
       }
-      slope[index] = static_cast<float>(SlopeRad(gx, gy));
       step[index] = static_cast<float>(hi - lo);
+      slope[index] = static_cast<float>(SlopeRad(gx, gy));
       // too few heights for the small window: the footprint plane's residual stands in
       rough[index] = std::isnan(rough_fit.rms_m[index]) ? fit.rms_m[index] : rough_fit.rms_m[index];
       cost[index] = TraversabilityCost(slope[index], step[index], rough[index], params);
