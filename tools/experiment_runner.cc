@@ -218,6 +218,11 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
   const perception::RoverLimits limits = RoverLimitsFromModel(model);
   cfg.cost.limits = limits;
   cfg.obstacle_map = ObstacleMapParamsFromModel(model, cfg.obstacle_map);
+  // one "step" level in the global map for both map-based modes: the obstacle grid marks a rock
+  // a wheel must not touch at the costmap's straddle cost, so that after a switch to the
+  // conservative mode the rocks the safe mode mapped stay out of the tracks (at the grid's
+  // default 90 they would read as merely costly ground), and the other way round
+  cfg.obstacle_map.step_occupancy = static_cast<int>(perception::kStraddleCost);
   // the safe mode straddles the obstacle grid's "step" cells (between the wheels, under the belly)
   cfg.nav.safe.astar.straddle.obstacle_cost = cfg.obstacle_map.step_occupancy;
   cfg.nav.map_server.safe_straddle_cost = cfg.obstacle_map.step_occupancy;
