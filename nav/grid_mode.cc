@@ -293,7 +293,7 @@ GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursui
                     params_.motion_check, &blocking, false, base)) {
     // the turn to the carrot is not clear: the path's own direction, nearer, may be (the carrot
     // lies a look-ahead along a bending path); else stop and plan again from here
-    if (!params_.check_drive) {
+    if (!params_.recover_refused_turns) {
       choice.cmd.reset();
       choice.fallback = "replan";
       choice.blocked_at_W = blocking;

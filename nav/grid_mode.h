@@ -43,6 +43,10 @@ struct GridModeParams {
   /// (min_lookahead_m: the rover keeps to the checked path), and if that is refused too the rover
   /// stops and plans again from where it stands.
   bool check_drive{true};
+  /// A turn on the spot to the carrot that the motion check refuses falls back as a refused
+  /// drive does (Recover: straight on, a turn to the path's own direction, backing away) before
+  /// the rover stops to plan again; else it stops at once.
+  bool recover_refused_turns{true};
   /// The path check and the smoothing test the wheel tracks at the path's exact heading (every
   /// 0.1 m), else with the planner's 22.5° heading-bin masks.
   bool exact_track_checks{true};
@@ -72,6 +76,7 @@ struct GridModeParams {
     a->Visit("stop_distance_m", &stop_distance_m);
     a->Visit("check_motion", &check_motion);
     a->Visit("check_drive", &check_drive);
+    a->Visit("recover_refused_turns", &recover_refused_turns);
     a->Visit("exact_track_checks", &exact_track_checks);
     a->Visit("track_check_from_m", &track_check_from_m);
     a->Visit("constrain_start_turns", &constrain_start_turns);

@@ -474,8 +474,7 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
     bool local_updated = false;
     if (mode == nav::Mode::kSafe && t + 1e-9 >= next_obstacle_s) {
       const auto lidar0 = Clock::now();
-      const sim::PointCloud cloud =
-          sim::ScanLidar(rsim.world(), lidar, truth.X_WR, t, sensor_rng);
+      const sim::PointCloud cloud = sim::ScanLidar(rsim.world(), lidar, truth.X_WR, t, sensor_rng);
       const auto map0 = Clock::now();
       prof.lidar_s += seconds_since(lidar0);
       obstacle_mapper.Insert(HitPoints(cloud),
