@@ -19,17 +19,27 @@ struct Sample {
 
 // z = a + b·x + c·y by least squares; false when degenerate
 bool FitPlane(const std::vector<Sample>& s, const std::vector<char>& use, Eigen::Vector3d* abc) {
-  Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d atz = Eigen::Vector3d::Zero();
+  // the normal equations' sums, the six distinct ones of the symmetric AᵀA as scalars (the
+  // same products summed in the same order as the outer products would be)
+  double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0, sz = 0, sxz = 0, syz = 0;
   int n = 0;
   for (std::size_t k = 0; k < s.size(); ++k) {
     if (!use[k]) continue;
-    const Eigen::Vector3d row(1.0, s[k].x, s[k].y);
-    ata += row * row.transpose();
-    atz += row * s[k].z;
+    const double x = s[k].x, y = s[k].y, z = s[k].z;
+    sx += x;
+    sy += y;
+    sxx += x * x;
+    sxy += x * y;
+    syy += y * y;
+    sz += z;
+    sxz += x * z;
+    syz += y * z;
     ++n;
   }
   if (n < 3) return false;
+  Eigen::Matrix3d ata;
+  ata << double(n), sx, sy, sx, sxx, sxy, sy, sxy, syy;
+  const Eigen::Vector3d atz(sz, sxz, syz);
   const Eigen::LDLT<Eigen::Matrix3d> ldlt(ata);
   if (ldlt.info() != Eigen::Success || std::abs(ldlt.vectorD().minCoeff()) < 1e-9) return false;
   *abc = ldlt.solve(atz);
