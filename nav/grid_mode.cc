@@ -13,8 +13,8 @@ namespace rover::nav {
 namespace {
 // the largest heading error to the path the rover drives straight on with (SafeDrive)
 constexpr double kMaxStraightErrorRad = 0.5;
-// the speed the rover backs away at when it can neither drive on nor turn (SafeDrive)
-constexpr double kBackUpSpeedMps = 0.3;
+// backing away when the rover can neither drive on nor turn (Recover): straight back at 0.3 m/s
+constexpr DriveCommand kBackUp{-0.3, 0.0, 0.0};
 }  // namespace
 
 void GridModeParams::Validate() const {
@@ -156,11 +156,10 @@ ModeOutput GridMode::Step(const ModeInput& in) {
   // backing away (Recover): on until the horizon it was checked over has passed, then plan
   // again from where it ends
   if (backing_until_s_) {
-    const DriveCommand back{-kBackUpSpeedMps, 0.0, 0.0};
     if (in.t_s + 1e-9 < *backing_until_s_ && in.local_map &&
-        CommandClear(*in.local_map, "cost", CheckTracks(), in.X_WR, back,
+        CommandClear(*in.local_map, "cost", CheckTracks(), in.X_WR, kBackUp,
                      *backing_until_s_ - in.t_s, params_.motion_check)) {
-      out.cmd = back;
+      out.cmd = kBackUp;
       out.motion_fallback = "back_up";
       out.status = ModeStatus::kFollowing;
       out.has_own_plan = own_plan_;
@@ -259,6 +258,33 @@ StraddleParams GridMode::TurnTracks() const {
   return tracks;
 }
 
+bool GridMode::Rolling(const ModeInput& in) const {
+  return std::abs(in.speed_mps) > params_.motion_check.max_turn_start_speed_mps;
+}
+
+GridMode::SafeChoice GridMode::Settle() {
+  SafeChoice choice;
+  choice.cmd = DriveCommand{};
+  choice.fallback = "settle";
+  return choice;
+}
+
+bool GridMode::TurnClear(const ModeInput& in, const DriveCommand& turn, double turn_s,
+                         bool unknown_blocks, Eigen::Vector2d* blocking_W) const {
+  // the start pose is judged with the plain check tracks, the sweep with the turn's margin
+  const StraddleParams start = CheckTracks();
+  return CommandClear(*in.local_map, "cost", TurnTracks(), in.X_WR, turn, turn_s,
+                      params_.motion_check, blocking_W, unknown_blocks, &start);
+}
+
+bool GridMode::PursuitClear(const ModeInput& in, const PurePursuitParams& pp,
+                            Eigen::Vector2d* blocking_W) const {
+  return PosesClear(*in.local_map, "cost", CheckTracks(), in.X_WR,
+                    RolloutPursuit(in.X_WR, path_, params_.speed_mps, in.speed_mps, pp, pursuit_,
+                                   params_.motion_check.horizon_s, params_.motion_check),
+                    blocking_W);
+}
+
 GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursuitOutput& pursuit,
                                            const PurePursuitParams& pp) {
   SafeChoice choice;
@@ -270,27 +296,17 @@ GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursui
   }
   // a turn on the spot starts from standstill: a rover still rolling would skid on past the
   // place the turn was checked at
-  if (std::abs(in.speed_mps) > params_.motion_check.max_turn_start_speed_mps) {
-    choice.cmd = DriveCommand{};
-    choice.fallback = "settle";
-    return choice;
-  }
+  if (Rolling(in)) return Settle();
   // the whole turn to the carrot's bearing must be clear (a turn stopped half-way leaves the
   // rover no better placed); else stop and plan again from here, where the planner knows which
   // directions the rover can turn to (PlanInputs::start_blocked_directions)
   const double rate = std::max(1e-3, std::abs(pursuit.cmd.omega_radps));
   const double turn_s = std::min(std::abs(pursuit.heading_error_rad) / rate, 30.0);
   Eigen::Vector2d blocking;
-  const StraddleParams tracks = TurnTracks();
-  const StraddleParams check_tracks = CheckTracks();
-  const StraddleParams* base = &check_tracks;
   // one pass when the turn is clear of obstacles and unobserved ground alike (the usual case);
   // a second only to tell which refused it
-  if (CommandClear(*in.local_map, "cost", tracks, in.X_WR, pursuit.cmd, turn_s,
-                   params_.motion_check, &blocking, /*unknown_blocks=*/true, base))
-    return choice;
-  if (!CommandClear(*in.local_map, "cost", tracks, in.X_WR, pursuit.cmd, turn_s,
-                    params_.motion_check, &blocking, false, base)) {
+  if (TurnClear(in, pursuit.cmd, turn_s, /*unknown_blocks=*/true, &blocking)) return choice;
+  if (!TurnClear(in, pursuit.cmd, turn_s, /*unknown_blocks=*/false, &blocking)) {
     // the turn to the carrot is not clear: the path's own direction, nearer, may be (the carrot
     // lies a look-ahead along a bending path); else stop and plan again from here
     if (!params_.recover_refused_turns) {
@@ -319,16 +335,10 @@ GridMode::SafeChoice GridMode::SafeDrive(const ModeInput& in, const PurePursuitO
                                          const PurePursuitParams& pp) {
   SafeChoice choice;
   choice.cmd = pursuit.cmd;
-  const StraddleParams tracks = CheckTracks();
-  const double horizon_s = params_.motion_check.horizon_s;
   Eigen::Vector2d blocking;
   // the drive as pure pursuit would steer it (closed loop), not the constant arc of this tick;
   // unobserved ground does not refuse a drive: the sensors look ahead of the wheels
-  if (PosesClear(*in.local_map, "cost", tracks, in.X_WR,
-                 RolloutPursuit(in.X_WR, path_, params_.speed_mps, in.speed_mps, pp, pursuit_,
-                                horizon_s, params_.motion_check),
-                 &blocking))
-    return choice;
+  if (PursuitClear(in, pp, &blocking)) return choice;
   choice.blocked_at_W = blocking;
   // keep to the path the planner checked: the shortest look-ahead cuts its corners least
   PurePursuitParams tight = pp;
@@ -337,10 +347,7 @@ GridMode::SafeChoice GridMode::SafeDrive(const ModeInput& in, const PurePursuitO
   PurePursuitState scratch = pursuit_;
   const PurePursuitOutput near =
       PurePursuitStep(in.X_WR, path_, params_.speed_mps, in.speed_mps, tight, &scratch);
-  if (!near.goal_reached && !near.rotating_in_place &&
-      PosesClear(*in.local_map, "cost", tracks, in.X_WR,
-                 RolloutPursuit(in.X_WR, path_, params_.speed_mps, in.speed_mps, tight, pursuit_,
-                                horizon_s, params_.motion_check))) {
+  if (!near.goal_reached && !near.rotating_in_place && PursuitClear(in, tight)) {
     choice.cmd = near.cmd;
     choice.fallback = "tight";
     return choice;
@@ -378,16 +385,10 @@ GridMode::SafeChoice GridMode::Recover(const ModeInput& in, const PurePursuitPar
   // turn on the spot to the path's own direction (the planner set it off in a direction the
   // rover can turn to, and checked the tracks along it), then drive along it
   if (std::abs(error) > 0.02) {
-    if (std::abs(in.speed_mps) > params_.motion_check.max_turn_start_speed_mps) {
-      choice.cmd = DriveCommand{};
-      choice.fallback = "settle";
-      return choice;
-    }
+    if (Rolling(in)) return Settle();
     const double rate = std::min(pp.rotate_yaw_rate_radps, 2.0 * std::abs(error));
     const DriveCommand turn{0.0, std::copysign(rate, error), 0.0};
-    if (CommandClear(*in.local_map, "cost", TurnTracks(), in.X_WR, turn,
-                     std::min(std::abs(error) / rate, 30.0), params_.motion_check, nullptr,
-                     /*unknown_blocks=*/true, &tracks)) {
+    if (TurnClear(in, turn, std::min(std::abs(error) / rate, 30.0), /*unknown_blocks=*/true)) {
       choice.cmd = turn;
       choice.fallback = "face_path";
       return choice;
@@ -406,17 +407,13 @@ GridMode::SafeChoice GridMode::Recover(const ModeInput& in, const PurePursuitPar
     choice.fallback = "stuck";
     return choice;
   }
-  {
-    const DriveCommand back{-kBackUpSpeedMps, 0.0, 0.0};
-    if (std::abs(in.speed_mps) <= params_.motion_check.max_turn_start_speed_mps &&
-        CommandClear(*in.local_map, "cost", tracks, in.X_WR, back, params_.motion_check.horizon_s,
-                     params_.motion_check)) {
-      choice.cmd = back;
-      choice.fallback = "back_up";
-      backing_until_s_ = in.t_s + params_.motion_check.horizon_s;
-      ++backups_here_;
-      return choice;
-    }
+  if (!Rolling(in) && CommandClear(*in.local_map, "cost", tracks, in.X_WR, kBackUp,
+                                   params_.motion_check.horizon_s, params_.motion_check)) {
+    choice.cmd = kBackUp;
+    choice.fallback = "back_up";
+    backing_until_s_ = in.t_s + params_.motion_check.horizon_s;
+    ++backups_here_;
+    return choice;
   }
   // nothing clear from here: stop, and plan again from where the rover stands
   choice.cmd.reset();

@@ -135,6 +135,16 @@ class GridMode final : public NavigationMode {
   /// ("tight") or, if that is refused too, by nullopt ("replan_drive").
   SafeChoice SafeCommand(const ModeInput& in, const PurePursuitOutput& pursuit,
                          const PurePursuitParams& pp);
+  /// True when the rover still rolls faster than a turn on the spot may start from.
+  bool Rolling(const ModeInput& in) const;
+  /// A stop before a turn on the spot ("settle").
+  static SafeChoice Settle();
+  /// CommandClear for a turn on the spot: the sweep with TurnTracks, the start with CheckTracks.
+  bool TurnClear(const ModeInput& in, const DriveCommand& turn, double turn_s, bool unknown_blocks,
+                 Eigen::Vector2d* blocking_W = nullptr) const;
+  /// PosesClear for pure pursuit with `pp` rolled out over motion_check.horizon_s.
+  bool PursuitClear(const ModeInput& in, const PurePursuitParams& pp,
+                    Eigen::Vector2d* blocking_W = nullptr) const;
   /// SafeCommand's check of a driving command (check_drive).
   SafeChoice SafeDrive(const ModeInput& in, const PurePursuitOutput& pursuit,
                        const PurePursuitParams& pp);

@@ -64,19 +64,28 @@ std::optional<StraddleParams> JudgedTracks(const GridMap& map, const std::string
   return std::nullopt;
 }
 
+// CommandClear and PosesClear: the poses after X_WR tested with the judged tracks
+bool PosesClearFrom(const GridMap& map, const std::string& layer, const StraddleParams& tracks,
+                    const Eigen::Isometry2d& X_WR, const std::vector<Eigen::Isometry2d>& poses,
+                    Eigen::Vector2d* blocking_W, bool unknown_blocks,
+                    const StraddleParams& start_tracks) {
+  if (!tracks.enabled()) return true;
+  const auto judged = JudgedTracks(map, layer, tracks, start_tracks, X_WR);
+  if (!judged) return true;
+  for (const auto& X : poses)
+    if (!TracksClearAt(map, layer, *judged, X, blocking_W, unknown_blocks ? &X_WR : nullptr))
+      return false;
+  return true;
+}
+
 }  // namespace
 
 bool CommandClear(const GridMap& map, const std::string& layer, const StraddleParams& tracks,
                   const Eigen::Isometry2d& X_WR, const DriveCommand& cmd, double duration_s,
                   const MotionCheckParams& params, Eigen::Vector2d* blocking_W, bool unknown_blocks,
                   const StraddleParams* start_tracks) {
-  if (!tracks.enabled()) return true;
-  const auto judged = JudgedTracks(map, layer, tracks, start_tracks ? *start_tracks : tracks, X_WR);
-  if (!judged) return true;
-  for (const auto& X : ProjectCommand(X_WR, cmd, duration_s, params))
-    if (!TracksClearAt(map, layer, *judged, X, blocking_W, unknown_blocks ? &X_WR : nullptr))
-      return false;
-  return true;
+  return PosesClearFrom(map, layer, tracks, X_WR, ProjectCommand(X_WR, cmd, duration_s, params),
+                        blocking_W, unknown_blocks, start_tracks ? *start_tracks : tracks);
 }
 
 std::vector<Eigen::Isometry2d> RolloutPursuit(const Eigen::Isometry2d& X_WR, const Path2& path_W,
@@ -105,12 +114,7 @@ std::vector<Eigen::Isometry2d> RolloutPursuit(const Eigen::Isometry2d& X_WR, con
 bool PosesClear(const GridMap& map, const std::string& layer, const StraddleParams& tracks,
                 const Eigen::Isometry2d& X_WR, const std::vector<Eigen::Isometry2d>& poses,
                 Eigen::Vector2d* blocking_W) {
-  if (!tracks.enabled()) return true;
-  const auto judged = JudgedTracks(map, layer, tracks, tracks, X_WR);
-  if (!judged) return true;
-  for (const auto& X : poses)
-    if (!TracksClearAt(map, layer, *judged, X, blocking_W)) return false;
-  return true;
+  return PosesClearFrom(map, layer, tracks, X_WR, poses, blocking_W, false, tracks);
 }
 
 std::uint8_t BlockedTurnDirections(const GridMap& map, const std::string& layer,

@@ -159,12 +159,6 @@ TEST_CASE("A turn checked with extra clearance judges the start pose with the pl
   CHECK_FALSE(CommandClear(map, "cost", wide, X, right, 1.0 / 0.3, {}, nullptr, false, &plain));
 }
 
-}  // namespace
-}  // namespace rover::nav
-
-namespace rover::nav {
-namespace {
-
 PurePursuitParams Pursuit() {
   PurePursuitParams p;
   p.lookahead_gain_s = 0.0;
