@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <numbers>
 
 #include "nav/demand.h"
 #include "nav/distance_transform.h"
@@ -135,6 +136,7 @@ void AStarParams::Validate() const {
   CheckRange("inflation_band_weight", inflation_band_weight, 0.0, 100.0);
   CheckRange("unknown_cost", unknown_cost, 0.0, 100.0);
   CheckRange("goal_tolerance_m", goal_tolerance_m, 0.0, 100.0);
+  CheckRange("goal_region_m", goal_region_m, 0.0, 100.0);
   CheckRange("max_expansions", max_expansions, 0.0, 2.0e9);
   CheckRange("start_turn_radius_m", start_turn_radius_m, 0.0, 50.0);
   ValidateNested("straddle", straddle);
@@ -252,6 +254,25 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
   else
     masks_ = StraddleMasks(map, layer, params.lethal_cost, params.straddle);
   const bool straddle = !masks_.empty();
+  if (straddle && inputs.start_track_escape_m > 0.0) {
+    StraddleParams bare = params.straddle;
+    bare.margin_m = 0.0;
+    const int r = static_cast<int>(std::ceil(inputs.start_track_escape_m / res));
+    const double r2 = std::pow(inputs.start_track_escape_m / res, 2);
+    for (int dy = -r; dy <= r; ++dy)
+      for (int dx = -r; dx <= r; ++dx) {
+        const Eigen::Vector2i c = *start_cell + Eigen::Vector2i(dx, dy);
+        if (!map.InBounds(c) || dx * dx + dy * dy > r2) continue;
+        std::uint8_t& mask = masks_[map.Index(c)];
+        for (int b = 0; b < kStraddleHeadings; ++b) {
+          if (!(mask & (1u << b))) continue;
+          const double heading = b * std::numbers::pi / kStraddleHeadings;
+          const Eigen::Isometry2d X(Eigen::Translation2d(map.CenterOf(c)) *
+                                    Eigen::Rotation2Dd(heading));
+          if (TracksClearAt(map, layer, bare, X)) mask &= static_cast<std::uint8_t>(~(1u << b));
+        }
+      }
+  }
   if (factor_[start] < 0.0f) {
     const float raw = RawFactor(map.layer(layer)[start], params);
     if (!(params.escape_inflation_at_start && raw >= 0.0f && !clearance2.empty())) {
@@ -309,15 +330,20 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
   if (goal_cell_in_map) {
     goal_ref_W = map.CenterOf(*goal_cell_in_map);
     const double tol = params.goal_tolerance_m;
-    const int r = static_cast<int>(std::ceil(tol / res));
+    const double region = std::max(tol, params.goal_region_m);
+    const int r = static_cast<int>(std::ceil(region / res));
     for (int dy = -r; dy <= r; ++dy)
       for (int dx = -r; dx <= r; ++dx) {
         const Eigen::Vector2i c = *goal_cell_in_map + Eigen::Vector2i(dx, dy);
         if (!map.InBounds(c)) continue;
-        if ((dx != 0 || dy != 0) && (map.CenterOf(c) - goal_ref_W).norm() > tol) continue;
+        const double d = (map.CenterOf(c) - goal_ref_W).norm();
+        if ((dx != 0 || dy != 0) && d > region) continue;
         const int i = map.Index(c);
         if (factor_[i] < 0.0f) continue;
-        terminal_[padded(i)] = 0.0f;
+        // beyond the tolerance, at least the cheapest way on to the goal (keeps h admissible)
+        terminal_[padded(i)] =
+            (dx == 0 && dy == 0) || d <= tol ? 0.0f
+                                             : static_cast<float>(kOctileOverEuclid * max_factor * d);
         goal_cells.push_back(padded(i));
       }
   } else {

@@ -63,6 +63,14 @@ struct AStarParams {
   double unknown_cost{50.0};     ///< cost of an unknown cell under kCost, 0..100
   double goal_tolerance_m{0.0};  ///< a cell whose centre is this close to the goal cell ends
                                  ///< the search, 0..100 m
+  /// A goal region: cells whose centre lies within this distance d of the goal cell's centre
+  /// (and beyond goal_tolerance_m) also end the search, each at a terminal cost of
+  /// kOctileOverEuclid × (largest factor on the grid) × d, the remainder priced pessimistically
+  /// as for a goal off the map. The path reaches the goal itself wherever the detour to it costs
+  /// less than that, and stops short of a goal that sits on an obstacle (a waypoint planned on
+  /// the satellite map, where rocks under a metre are not seen), as Nav2's NavFn plans to the
+  /// nearest free cell within its `tolerance`. 0..100 m; 0 = off.
+  double goal_region_m{0.0};
   /// When the start sits in the inflated band of an obstacle (but not on it), cells within one
   /// inflation radius of the start whose clearance is at least the start's stay passable, so the
   /// rover can back away instead of reporting kStartBlocked.
@@ -92,6 +100,7 @@ struct AStarParams {
     a->Visit("unknown_policy", &unknown_policy);
     a->Visit("unknown_cost", &unknown_cost);
     a->Visit("goal_tolerance_m", &goal_tolerance_m);
+    a->Visit("goal_region_m", &goal_region_m);
     a->Visit("escape_inflation_at_start", &escape_inflation_at_start);
     a->Visit("max_expansions", &max_expansions);
     a->Visit("start_turn_radius_m", &start_turn_radius_m);
@@ -130,6 +139,11 @@ struct PlanInputs {
   /// very map and these parameters (the mode's path check needs them too); nullptr: Plan()
   /// computes them.
   const std::vector<std::uint8_t>* straddle_masks{nullptr};
+  /// With straddling: cells within this distance of the start take their heading bits from the
+  /// bare wheels (the tracks without StraddleParams::margin_m), so that a rover standing within
+  /// the margin of a rock, where every neighbouring cell is blocked with it, can still drive
+  /// out; the bits are re-tested at the exact bin headings (TracksClearAt). 0..5 m; 0 = off.
+  double start_track_escape_m{0.0};
 };
 
 struct AStarResult {

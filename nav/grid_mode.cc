@@ -29,6 +29,7 @@ void GridModeParams::Validate() const {
   ValidateNested("motion_check", motion_check);
   CheckRange("track_check_from_m", track_check_from_m, 0.0, 10.0);
   CheckRange("max_backups_here", max_backups_here, 1, 100);
+  CheckRange("start_track_escape_m", start_track_escape_m, 0.0, 5.0);
 }
 
 GridModeParams SafeModeDefaults() {
@@ -186,6 +187,12 @@ ModeOutput GridMode::Step(const ModeInput& in) {
       inputs.start_blocked_directions = 0;
       last_plan_ = planner_.Plan(*in.local_map, "cost", p, in.waypoint_W, params_.astar, inputs);
     }
+    // walled in by the planner's margin where the rover stands: set off on the bare wheels
+    if (last_plan_.status == PlanStatus::kNoPath && params_.start_track_escape_m > 0.0 &&
+        params_.astar.straddle.enabled()) {
+      inputs.start_track_escape_m = params_.start_track_escape_m;
+      last_plan_ = planner_.Plan(*in.local_map, "cost", p, in.waypoint_W, params_.astar, inputs);
+    }
     out.plan_status = last_plan_.status;
     if (last_plan_.status == PlanStatus::kFound) {
       path_ = last_plan_.path_W;
@@ -240,7 +247,11 @@ ModeOutput GridMode::Step(const ModeInput& in) {
   }
   if (pursuit.goal_reached) {
     // the end of a border-projected path is not the waypoint: wait for the next plan there
-    const bool at_waypoint = (path_.back() - in.waypoint_W).norm() < 1e-6;
+    // (a path into the A*'s goal region ends there: the waypoint is passed within it)
+    const bool at_waypoint =
+        !path_projected_ &&
+        (path_.back() - in.waypoint_W).norm() <=
+            std::max(params_.astar.goal_tolerance_m, params_.astar.goal_region_m) + 1e-6;
     out.status = at_waypoint ? ModeStatus::kWaypointReached : ModeStatus::kNoPath;
   }
   return out;

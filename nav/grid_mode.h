@@ -20,8 +20,12 @@ namespace rover::nav {
 
 struct GridModeParams {
   double speed_mps{0.8};  ///< path-following speed, 0.01..10
-  AStarParams astar{
-      .cost_model = CostModel::kBinary, .unknown_policy = UnknownPolicy::kFree, .straddle = {}};
+  /// The A* ends within 1.5 m of a waypoint that sits on an obstacle: inside the map server's
+  /// 2 m at which a waypoint counts as passed (MapServerParams::waypoint_reached_m).
+  AStarParams astar{.cost_model = CostModel::kBinary,
+                    .unknown_policy = UnknownPolicy::kFree,
+                    .goal_region_m = 1.5,
+                    .straddle = {}};
   bool smooth_path{true};  ///< B-spline the A* path (staying on passable cells)
   SmoothingParams smoothing;
   PurePursuitParams pursuit{
@@ -62,6 +66,10 @@ struct GridModeParams {
   /// it then reports no plan of its own there (the mode manager escalates, or the run stops)
   /// instead of backing and returning for ever, 1..100.
   int max_backups_here{3};
+  /// When no path leaves the start, plan once more with the cells this close to it judged on
+  /// the bare wheels (PlanInputs::start_track_escape_m): a rover that stopped within the
+  /// planner's margin of a rock is otherwise walled in where it stands. 0..5 m; 0 = off.
+  double start_track_escape_m{0.5};
 
   template <class A>
   void Serialize(A* a) {
@@ -82,6 +90,7 @@ struct GridModeParams {
     a->Visit("constrain_start_turns", &constrain_start_turns);
     a->Visit("motion_check", &motion_check);
     a->Visit("max_backups_here", &max_backups_here);
+    a->Visit("start_track_escape_m", &start_track_escape_m);
   }
   void Validate() const;  ///< names nested fields ("astar.cost_weight")
 };

@@ -489,6 +489,82 @@ TEST_CASE("A* pays for one dear cell when the detour costs more, however dear th
   CHECK(r.cost == doctest::Approx(4.0 + 51.0 + 5.0).epsilon(1e-12));  // straight through
 }
 
+TEST_CASE("With a goal region, A* minimises cost plus the region's terminal cost (Dijkstra)") {
+  std::mt19937_64 rng(23);
+  std::uniform_int_distribution<int> size(4, 40);
+  int found = 0, short_of_goal = 0, blocked_goal_reached = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int sx = size(rng), sy = size(rng);
+    const GridMap map = RandomGrid(rng, sx, sy, trial % 2 ? 0.5 : 0.1);
+    AStarParams p;
+    p.cost_model = trial % 3 == 0 ? CostModel::kBinary : CostModel::kCostWeighted;
+    p.cost_weight = 2.0;
+    p.inflation_radius_m = trial % 4 == 0 ? map.resolution_m() * 1.2 : 0.0;
+    p.escape_inflation_at_start = false;
+    p.goal_tolerance_m = trial % 5 == 0 ? map.resolution_m() * 1.5 : 0.0;
+    p.goal_region_m = map.resolution_m() * (2.0 + trial % 4);
+    std::uniform_int_distribution<int> ux(0, sx - 1), uy(0, sy - 1);
+    const Eigen::Vector2i s(ux(rng), uy(rng)), g(ux(rng), uy(rng));
+    const auto r = AStarPlanner().Plan(map, "cost", map.CenterOf(s), map.CenterOf(g), p);
+    const auto factors = rover::nav::StepFactors(map, "cost", p);
+    float max_factor = 1.0f;
+    for (float f : factors) max_factor = std::max(max_factor, f);
+    // the header's definition, written out: the terminal cost of each cell of the goal set
+    const auto terminal = [&](const Eigen::Vector2i& c) {
+      const double d = (map.CenterOf(c) - map.CenterOf(g)).norm();
+      if (c == g || d <= p.goal_tolerance_m) return 0.0;
+      return d <= p.goal_region_m ? 1.08239220029239396 * max_factor * d : kInf;
+    };
+    const auto dist = Dijkstra(map, factors, s);
+    double best = kInf;
+    for (int iy = 0; iy < sy; ++iy)
+      for (int ix = 0; ix < sx; ++ix)
+        if (factors[map.Index(ix, iy)] >= 0)
+          best = std::min(best, dist[map.Index(ix, iy)] + terminal({ix, iy}));
+    INFO("trial " << trial);
+    if (factors[map.Index(s)] < 0 || best == kInf) {
+      CHECK(r.status != PlanStatus::kFound);
+      continue;
+    }
+    REQUIRE(r.status == PlanStatus::kFound);
+    ++found;
+    CHECK(r.cost + terminal(r.goal_cell) == doctest::Approx(best).epsilon(1e-9));
+    CHECK((map.CenterOf(r.goal_cell) - map.CenterOf(g)).norm() <= p.goal_region_m + 1e-9);
+    if (r.goal_cell != g) ++short_of_goal;
+    if (factors[map.Index(g)] < 0) ++blocked_goal_reached;
+  }
+  CHECK(found > 150);
+  CHECK(short_of_goal > 10);  // the region was used ...
+  CHECK(blocked_goal_reached > 5);  // ... also where the goal itself is blocked
+}
+
+TEST_CASE("A* plans to the goal itself when free and stops short of one on a rock") {
+  GridMap map({0.0, 0.0}, 0.1, 200, 100);
+  map.AddLayer("cost", 0.0f);
+  // a rock 0.6 m across at (15, 5)
+  for (int iy = 0; iy < 100; ++iy)
+    for (int ix = 0; ix < 200; ++ix)
+      if ((map.CenterOf({ix, iy}) - Eigen::Vector2d(15.0, 5.0)).norm() < 0.3)
+        map.at("cost", {ix, iy}) = 100.0f;
+  AStarParams p;
+  p.inflation_radius_m = 0.8;
+  p.goal_region_m = 1.5;
+  // free goal: the path ends on it
+  const auto free = PlanAStar(map, "cost", {2.0, 5.0}, {10.0, 5.0}, p);
+  REQUIRE(free.status == PlanStatus::kFound);
+  CHECK((free.path_W.back() - Eigen::Vector2d(10.0, 5.0)).norm() < 1e-9);
+  // a goal on the rock: the path ends at the edge of the inflation, the nearest reachable cell
+  const auto on_rock = PlanAStar(map, "cost", {2.0, 5.0}, {15.0, 5.0}, p);
+  REQUIRE(on_rock.status == PlanStatus::kFound);
+  const double d = (on_rock.path_W.back() - Eigen::Vector2d(15.0, 5.0)).norm();
+  CHECK(d >= 0.3 + 0.8 - 0.1);
+  CHECK(d <= 1.5);
+  CHECK(on_rock.path_W.back().x() < 15.0);  // on the near side, not around the rock
+  // without the region, the goal is blocked
+  p.goal_region_m = 0.0;
+  CHECK(PlanAStar(map, "cost", {2.0, 5.0}, {15.0, 5.0}, p).status == PlanStatus::kGoalBlocked);
+}
+
 TEST_CASE("The distance transform equals brute force on a random binary grid") {
   std::mt19937_64 rng(3);
   std::bernoulli_distribution b(0.03);
