@@ -189,6 +189,12 @@ bool MapServer::AdvanceWaypoints(const Eigen::Vector2d& p_W) {
   return current_waypoint_ != before;
 }
 
+bool MapServer::SkipWaypoint() {
+  if (current_waypoint_ + 1 >= static_cast<int>(waypoints_.size())) return false;
+  ++current_waypoint_;
+  return true;
+}
+
 PathCheck MapServer::CheckPath(const Path2& path_W) const {
   PathCheck check;
   if (path_W.empty()) return check;

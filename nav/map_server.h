@@ -125,6 +125,9 @@ class MapServer {
   /// Moves to the next waypoint while the rover at p_W is within waypoint_reached_m of the
   /// current one (never skips one it has not reached). Returns true when the index changed.
   bool AdvanceWaypoints(const Eigen::Vector2d& p_W);
+  /// Gives the current waypoint up and serves the next (the navigation found it unreachable);
+  /// false, and nothing changes, when it is the final one or none is left.
+  bool SkipWaypoint();
 
   // --- path collision check ---
   /// Checks `path_W` (the remaining path) against the global costmap.

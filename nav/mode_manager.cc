@@ -63,7 +63,8 @@ std::optional<ModeEvent> ModeManager::OnClassification(double t_s,
   return std::nullopt;
 }
 
-std::optional<ModeEvent> ModeManager::OnPlanning(double t_s, bool has_own_plan) {
+std::optional<ModeEvent> ModeManager::OnPlanning(double t_s, bool has_own_plan,
+                                                  bool final_waypoint) {
   if (stopped_) return std::nullopt;
   if (has_own_plan) {
     no_plan_since_s_.reset();
@@ -76,6 +77,13 @@ std::optional<ModeEvent> ModeManager::OnPlanning(double t_s, bool has_own_plan) 
   if (t_s - *no_plan_since_s_ < params_.escalation_timeout_s - 1e-9) return std::nullopt;
   const auto safer = SaferMode(mode_);
   if (!safer || !params_.allow_escalation) {
+    if (params_.skip_unreachable_waypoints && !final_waypoint) {
+      // the next waypoint gets the full timeout again
+      no_plan_since_s_.reset();
+      ModeEvent e{t_s, mode_, mode_, SwitchReason::kSkipWaypoint};
+      events_.push_back(e);
+      return e;
+    }
     stopped_ = true;
     ModeEvent e{t_s, mode_, mode_, SwitchReason::kStop};
     events_.push_back(e);

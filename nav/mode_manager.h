@@ -4,7 +4,8 @@
 ///  - hysteresis: a safer mode is taken at once; a less cautious one only after N consecutive
 ///    classifications below the current mode (to the safest of them);
 ///  - escalation: a mode without a plan of its own for T seconds hands over to the next safer
-///    mode; the conservative mode, when it cannot, stops the rover and reports;
+///    mode; the conservative mode, when it cannot, gives up an intermediate waypoint (the next
+///    one is served) and stops the rover and reports only before the final one;
 ///  - a classifier failure policy: a failure keeps the mode; N consecutive failures go
 ///    conservative.
 /// A state machine over passed-in times; no clock.
@@ -29,6 +30,11 @@ struct ModeManagerParams {
   int failure_limit{3};  ///< consecutive classifier failures → conservative
   /// false (single-mode runs): a mode without a plan for T stops instead of escalating.
   bool allow_escalation{true};
+  /// The safest mode (or a single mode) without a plan for T toward an intermediate waypoint
+  /// gives that waypoint up and goes on to the next, as Nav2's waypoint follower does with
+  /// stop_on_failure false: waypoints are planned on the satellite map, which does not see the
+  /// rocks that can wall one in. The final waypoint is never given up.
+  bool skip_unreachable_waypoints{true};
 
   template <class A>
   void Serialize(A* a) {
@@ -39,6 +45,7 @@ struct ModeManagerParams {
     a->Visit("escalation_hold_s", &escalation_hold_s);
     a->Visit("failure_limit", &failure_limit);
     a->Visit("allow_escalation", &allow_escalation);
+    a->Visit("skip_unreachable_waypoints", &skip_unreachable_waypoints);
   }
   void Validate() const;  ///< throws std::invalid_argument naming the field
 };
@@ -48,19 +55,22 @@ enum class SwitchReason {
   kEscalation,         ///< no plan for escalation_timeout_s
   kClassifierFailure,  ///< failure_limit consecutive classifier failures
   kStop,  ///< no plan for escalation_timeout_s in the conservative mode (or without escalation)
+  kSkipWaypoint,  ///< as kStop, but before an intermediate waypoint: it is given up
 };
-inline constexpr std::array<std::pair<SwitchReason, const char*>, 4> kSwitchReasonNames{{
+inline constexpr std::array<std::pair<SwitchReason, const char*>, 5> kSwitchReasonNames{{
     {SwitchReason::kClassification, "classification"},
     {SwitchReason::kEscalation, "escalation"},
     {SwitchReason::kClassifierFailure, "classifier_failure"},
     {SwitchReason::kStop, "stop"},
+    {SwitchReason::kSkipWaypoint, "skip_waypoint"},
 }};
 inline constexpr const auto& EnumNames(SwitchReason) { return kSwitchReasonNames; }
 inline const char* ToString(SwitchReason r) {
   return kSwitchReasonNames[static_cast<int>(r)].second;
 }
 
-/// A mode change (from ≠ to) or, for kStop, the decision to stop (from = to).
+/// A mode change (from ≠ to) or, for kStop and kSkipWaypoint, the decision to stop or to give the
+/// current waypoint up (from = to).
 struct ModeEvent {
   double t_s{0.0};
   Mode from{Mode::kConservative};
@@ -84,8 +94,9 @@ class ModeManager {
 
   /// A classifier result; std::nullopt is a failure (timeout, bad answer, …).
   std::optional<ModeEvent> OnClassification(double t_s, std::optional<TerrainClass> terrain);
-  /// Called every control tick with whether the active mode has a plan of its own.
-  std::optional<ModeEvent> OnPlanning(double t_s, bool has_own_plan);
+  /// Called every control tick with whether the active mode has a plan of its own, and whether
+  /// the waypoint it plans for is the final one (only an intermediate one can be given up).
+  std::optional<ModeEvent> OnPlanning(double t_s, bool has_own_plan, bool final_waypoint = true);
 
   int consecutive_failures() const { return failures_; }
   int pending_step_down() const { return down_count_; }

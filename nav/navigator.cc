@@ -26,7 +26,8 @@ NavigatorOutput Navigator::Step(const ModeInput& in) {
   }
   out.mode_output = modes_[static_cast<int>(active_)]->Step(in);
   out.cmd = out.mode_output.cmd;
-  out.event = manager_.OnPlanning(in.t_s, out.mode_output.has_own_plan);
+  out.event = manager_.OnPlanning(in.t_s, out.mode_output.has_own_plan, in.final_waypoint);
+  out.skip_waypoint = out.event && out.event->reason == SwitchReason::kSkipWaypoint;
   if (manager_.stopped()) {
     out.stopped = true;
     out.cmd = {};

@@ -21,8 +21,11 @@ struct NavigatorOutput {
   DriveCommand cmd;
   Mode mode{Mode::kConservative};  ///< the mode that produced cmd
   ModeOutput mode_output;
-  std::optional<ModeEvent> event;  ///< a mode switch or stop decided this tick
+  std::optional<ModeEvent> event;  ///< a mode switch, stop or skip decided this tick
   bool stopped{false};             ///< the manager stopped the mission (cmd is zero)
+  /// The manager gave the current (intermediate) waypoint up: serve the next one
+  /// (MapServer::SkipWaypoint).
+  bool skip_waypoint{false};
 };
 
 class Navigator {

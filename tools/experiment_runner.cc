@@ -642,7 +642,17 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
       }
       event(t, "replan", body);
     }
-    if (out.event) record_switch(t, *out.event);
+    if (out.skip_waypoint) {
+      // the navigation gave an intermediate waypoint up (nav/mode_manager.h): serve the next
+      const int given_up = server.current_waypoint_index();
+      if (server.SkipWaypoint()) {
+        ++m.waypoints_skipped;
+        event(t, "waypoint_skipped",
+              {{"index", given_up}, {"mode", nav::ToString(out.mode)}, {"next", given_up + 1}});
+      }
+    } else if (out.event) {
+      record_switch(t, *out.event);
+    }
     // the motion check's refusals, when the fallback changes (nav/motion_check.h)
     if (out.mode_output.motion_fallback != last_fallback) {
       json body = {

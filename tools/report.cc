@@ -510,13 +510,15 @@ std::string ReportMarkdown(const Report& report, const std::vector<std::string>&
   }
 
   o << "\n## Runs\n\n| scene | group | seed | outcome | time (s) | distance (m) | energy (Wh) | "
-       "hazards | switches | directory |\n|---|---|---:|---|---:|---:|---:|---:|---:|---|\n";
+       "hazards | switches | waypoints skipped | directory |\n"
+       "|---|---|---:|---|---:|---:|---:|---:|---:|---:|---|\n";
   for (const auto& r : report.runs) {
     const RunMetrics& m = r.metrics;
     o << "| " << SceneLabel(m.scene) << " | " << GroupLabel(m) << " | " << m.seed << " | "
       << m.outcome << (m.failure_reason.empty() ? "" : ": " + m.failure_reason) << " | "
       << Md(m.time_s, 1) << " | " << Md(m.distance_m, 1) << " | " << Md(m.energy_wh, 2) << " | "
-      << m.hazards << " | " << m.mode_switches << " | " << r.dir.string() << " |\n";
+      << m.hazards << " | " << m.mode_switches << " | " << m.waypoints_skipped << " | "
+      << r.dir.string() << " |\n";
   }
 
   if (!plot_files.empty()) {

@@ -95,6 +95,7 @@ struct RunMetrics {
   // navigation
   int replans{0};
   int mode_switches{0};
+  int waypoints_skipped{0};  ///< intermediate waypoints the navigation gave up (no path for T)
   int hazards{0};  ///< hazard events of every kind
   int rock_strikes{0};
   double min_rock_clearance_m{0.0};  ///< closest approach of the rover footprint to a rock (true)
@@ -132,6 +133,7 @@ struct RunMetrics {
     a->Visit("conservative_exposure", &conservative_exposure);
     a->Visit("replans", &replans);
     a->Visit("mode_switches", &mode_switches);
+    a->Visit("waypoints_skipped", &waypoints_skipped);
     a->Visit("hazards", &hazards);
     a->Visit("rock_strikes", &rock_strikes);
     a->Visit("min_rock_clearance_m", &min_rock_clearance_m);

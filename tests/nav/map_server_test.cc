@@ -271,6 +271,21 @@ TEST_CASE("Map server serves waypoints in order and never skips one not reached"
   CHECK(*server.CurrentWaypoint() == Eigen::Vector2d(50, 50));
 }
 
+TEST_CASE("Map server gives up an intermediate waypoint on request, never the final one") {
+  MapServer server({0, 0}, 1.0, 100, 100);
+  server.SetWaypoints({{10, 0}, {20, 0}, {30, 0}});
+  CHECK(server.SkipWaypoint());
+  CHECK(server.current_waypoint_index() == 1);
+  CHECK(*server.CurrentWaypoint() == Eigen::Vector2d(20, 0));
+  CHECK(server.SkipWaypoint());
+  CHECK(server.IsFinalWaypoint());
+  CHECK_FALSE(server.SkipWaypoint());  // the goal stays
+  CHECK(server.current_waypoint_index() == 2);
+  CHECK(server.AdvanceWaypoints({29, 0}));
+  CHECK_FALSE(server.SkipWaypoint());  // none left
+  CHECK_FALSE(server.CurrentWaypoint().has_value());
+}
+
 TEST_CASE("Costmap export follows OccupancyGrid and Nav2 conventions") {
   const std::vector<float> cost = {0, 1, 50, 98, 99, 100, -1};
   const auto occ = rover::nav::ToOccupancyData(cost);

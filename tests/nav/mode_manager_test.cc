@@ -176,6 +176,43 @@ TEST_CASE("Mode manager without escalation stops the mode it was given") {
   CHECK(m.stopped());
 }
 
+TEST_CASE("The safest mode gives up an intermediate waypoint it cannot plan to, never the last") {
+  ModeManagerParams p;
+  p.initial_mode = K;
+  p.escalation_timeout_s = 2.0;
+  ModeManager m(p);
+  // before an intermediate waypoint: after T without a plan, a skip, and the clock restarts
+  CHECK_FALSE(m.OnPlanning(0.0, false, false).has_value());
+  CHECK_FALSE(m.OnPlanning(1.9, false, false).has_value());
+  const auto skip = m.OnPlanning(2.0, false, false);
+  REQUIRE(skip.has_value());
+  CHECK(skip->reason == SwitchReason::kSkipWaypoint);
+  CHECK(skip->from == K);
+  CHECK(skip->to == K);
+  CHECK_FALSE(m.stopped());
+  CHECK_FALSE(m.OnPlanning(2.1, false, false).has_value());
+  CHECK_FALSE(m.OnPlanning(4.0, false, false).has_value());  // 1.9 s after the skip
+  CHECK(m.OnPlanning(4.1, false, false)->reason == SwitchReason::kSkipWaypoint);
+  // before the final waypoint: a stop
+  CHECK_FALSE(m.OnPlanning(4.2, false, true).has_value());
+  const auto stop = m.OnPlanning(6.2, false, true);
+  REQUIRE(stop.has_value());
+  CHECK(stop->reason == SwitchReason::kStop);
+  CHECK(m.stopped());
+  // and with skipping off, the intermediate waypoint stops the mission too
+  p.skip_unreachable_waypoints = false;
+  ModeManager strict(p);
+  strict.OnPlanning(0.0, false, false);
+  CHECK(strict.OnPlanning(2.0, false, false)->reason == SwitchReason::kStop);
+  // a mode that can still escalate escalates first
+  p.skip_unreachable_waypoints = true;
+  p.initial_mode = S;
+  ModeManager multi(p);
+  multi.OnPlanning(0.0, false, false);
+  CHECK(multi.OnPlanning(2.0, false, false)->reason == SwitchReason::kEscalation);
+  CHECK(multi.mode() == K);
+}
+
 TEST_CASE("ModeManagerParams::Validate names the bad field") {
   ModeManagerParams p;
   p.step_down_count = 0;
