@@ -68,6 +68,7 @@ std::optional<ModeEvent> ModeManager::OnPlanning(double t_s, bool has_own_plan,
   if (stopped_) return std::nullopt;
   if (has_own_plan) {
     no_plan_since_s_.reset();
+    skipped_since_plan_ = false;
     return std::nullopt;
   }
   if (!no_plan_since_s_) {
@@ -77,9 +78,12 @@ std::optional<ModeEvent> ModeManager::OnPlanning(double t_s, bool has_own_plan,
   if (t_s - *no_plan_since_s_ < params_.escalation_timeout_s - 1e-9) return std::nullopt;
   const auto safer = SaferMode(mode_);
   if (!safer || !params_.allow_escalation) {
-    if (params_.skip_unreachable_waypoints && !final_waypoint) {
+    // one skip until the mode plans again: a rover that cannot plan to the next waypoint either
+    // is walled in where it stands, and giving the rest of the route up would not free it
+    if (params_.skip_unreachable_waypoints && !final_waypoint && !skipped_since_plan_) {
       // the next waypoint gets the full timeout again
       no_plan_since_s_.reset();
+      skipped_since_plan_ = true;
       ModeEvent e{t_s, mode_, mode_, SwitchReason::kSkipWaypoint};
       events_.push_back(e);
       return e;

@@ -33,7 +33,9 @@ struct ModeManagerParams {
   /// The safest mode (or a single mode) without a plan for T toward an intermediate waypoint
   /// gives that waypoint up and goes on to the next, as Nav2's waypoint follower does with
   /// stop_on_failure false: waypoints are planned on the satellite map, which does not see the
-  /// rocks that can wall one in. The final waypoint is never given up.
+  /// rocks that can wall one in. The final waypoint is never given up, nor a second one before
+  /// the mode has planned again (a rover that cannot plan to the next one either is walled in
+  /// where it stands: it stops).
   bool skip_unreachable_waypoints{true};
 
   template <class A>
@@ -112,6 +114,7 @@ class ModeManager {
   int down_count_{0};
   Mode down_target_{Mode::kEfficient};
   std::optional<double> no_plan_since_s_;
+  bool skipped_since_plan_{false};  // a waypoint was given up and no plan has come since
   std::optional<double> escalated_at_s_;
   Mode escalation_floor_{Mode::kEfficient};
   std::vector<ModeEvent> events_;

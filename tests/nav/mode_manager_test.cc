@@ -176,7 +176,7 @@ TEST_CASE("Mode manager without escalation stops the mode it was given") {
   CHECK(m.stopped());
 }
 
-TEST_CASE("The safest mode gives up an intermediate waypoint it cannot plan to, never the last") {
+TEST_CASE("The safest mode gives up an intermediate waypoint it cannot plan to, never the last, and once until it plans again") {
   ModeManagerParams p;
   p.initial_mode = K;
   p.escalation_timeout_s = 2.0;
@@ -192,10 +192,14 @@ TEST_CASE("The safest mode gives up an intermediate waypoint it cannot plan to, 
   CHECK_FALSE(m.stopped());
   CHECK_FALSE(m.OnPlanning(2.1, false, false).has_value());
   CHECK_FALSE(m.OnPlanning(4.0, false, false).has_value());  // 1.9 s after the skip
-  CHECK(m.OnPlanning(4.1, false, false)->reason == SwitchReason::kSkipWaypoint);
+  // a plan to the next waypoint, lost again: that waypoint can be given up too
+  CHECK_FALSE(m.OnPlanning(4.05, true, false).has_value());
+  CHECK_FALSE(m.OnPlanning(4.1, false, false).has_value());
+  CHECK(m.OnPlanning(6.1, false, false)->reason == SwitchReason::kSkipWaypoint);
   // before the final waypoint: a stop
-  CHECK_FALSE(m.OnPlanning(4.2, false, true).has_value());
-  const auto stop = m.OnPlanning(6.2, false, true);
+  m.OnPlanning(6.15, true, true);
+  CHECK_FALSE(m.OnPlanning(6.2, false, true).has_value());
+  const auto stop = m.OnPlanning(8.2, false, true);
   REQUIRE(stop.has_value());
   CHECK(stop->reason == SwitchReason::kStop);
   CHECK(m.stopped());
@@ -204,8 +208,15 @@ TEST_CASE("The safest mode gives up an intermediate waypoint it cannot plan to, 
   ModeManager strict(p);
   strict.OnPlanning(0.0, false, false);
   CHECK(strict.OnPlanning(2.0, false, false)->reason == SwitchReason::kStop);
-  // a mode that can still escalate escalates first
+  // no plan since the last skip: the next waypoint is not given up, the rover is walled in
   p.skip_unreachable_waypoints = true;
+  ModeManager walled(p);
+  walled.OnPlanning(0.0, false, false);
+  CHECK(walled.OnPlanning(2.0, false, false)->reason == SwitchReason::kSkipWaypoint);
+  walled.OnPlanning(2.1, false, false);
+  CHECK(walled.OnPlanning(4.1, false, false)->reason == SwitchReason::kStop);
+  CHECK(walled.stopped());
+  // a mode that can still escalate escalates first
   p.initial_mode = S;
   ModeManager multi(p);
   multi.OnPlanning(0.0, false, false);
