@@ -42,6 +42,7 @@ void SuspensionParams::Validate() const {
 
 void DriveParams::Validate() const {
   CheckRange("max_torque_nm", max_torque_nm, 0.1, 1e5);
+  CheckRange("brake_torque_nm", brake_torque_nm, 0.1, 1e5);
   CheckRange("max_wheel_speed_radps", max_wheel_speed_radps, 0.01, 1000.0);
   CheckRange("speed_gain_nm_per_radps", speed_gain_nm_per_radps, 0.1, 1e6);
   CheckRange("motor_efficiency", motor_efficiency, 0.05, 1.0);
@@ -57,6 +58,8 @@ void SoilParams::Validate() const {
   CheckRange("slip_at_peak", slip_at_peak, 0.005, 1.0);
   CheckRange("slip_angle_at_peak_rad", slip_angle_at_peak_rad, 0.005, 1.0);
   CheckRange("slip_reference_speed_mps", slip_reference_speed_mps, 0.01, 5.0);
+  CheckRange("standstill_speed_mps", standstill_speed_mps, 0.0, 1.0);
+  CheckRange("hold_deflection_m", hold_deflection_m, 0.0, 0.5);
   for (int i = 0; i < 3; ++i)
     CheckRange("rolling_resistance[" + std::to_string(i) + "]", rolling_resistance[i], 0.0, 1.0);
 }

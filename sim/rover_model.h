@@ -116,6 +116,10 @@ struct SuspensionParams {
 struct DriveParams {
   double max_torque_nm{150.0};            ///< per wheel at the axle: 6 × 150 / 0.4 = 2250 N pulls
                                           ///< 1 t up 37° in Mars gravity (traction limits first)
+  /// Holding brake per wheel, engaged while the rover is commanded to stop: sized to hold the
+  /// most loaded wheel up to the soil's friction limit (0.4 m × 0.6 × ~900 N on a 30° slope,
+  /// where the downhill pair carries the load), above the motor's 150, 0.1..1e5 N·m.
+  double brake_torque_nm{300.0};
   double max_wheel_speed_radps{8.0};      ///< 3.2 m/s at 0.4 m; the paper drives at up to 2 m/s
   double speed_gain_nm_per_radps{400.0};  ///< proportional wheel-speed servo gain
   double motor_efficiency{0.70};  ///< gearmotor electrical → mechanical (brushless + planetary)
@@ -128,6 +132,7 @@ struct DriveParams {
   template <class A>
   void Serialize(A* a) {
     a->Visit("max_torque_nm", &max_torque_nm);
+    a->Visit("brake_torque_nm", &brake_torque_nm);
     a->Visit("max_wheel_speed_radps", &max_wheel_speed_radps);
     a->Visit("speed_gain_nm_per_radps", &speed_gain_nm_per_radps);
     a->Visit("motor_efficiency", &motor_efficiency);
@@ -144,11 +149,20 @@ struct DriveParams {
 /// F = μN·clamp(slip / slip_at_peak), slip = (ωr − v)/max(|v|, slip_reference_speed_mps);
 /// lateral force likewise with the slip angle; the pair is clipped to the friction circle.
 /// Rolling resistance is a torque c_rr·N·r at the axle, with c_rr per ground class.
+/// Stand-still: that slip law is a damper (no force without a sliding speed), so a parked rover
+/// would creep down any slope, and its velocity-servoed wheels roll back under the load (11 cm/s
+/// on 20°). With the rover commanded to stop, each wheel is braked (held at zero spin while the
+/// torque to hold it is within DriveParams::brake_torque_nm), and a contact slower than
+/// standstill_speed_mps holds as a bristle: the sliding displacement since it came to rest, d,
+/// adds −μN·d/hold_deflection_m, limited to μN (past that it slides, Coulomb).
+/// hold_deflection_m = 0 turns both off.
 struct SoilParams {
   double friction_coefficient{0.6};     ///< μ; Mars regolith friction angle ~31° (tan 31° = 0.6)
   double slip_at_peak{0.15};            ///< slip ratio at which traction saturates
   double slip_angle_at_peak_rad{0.15};  ///< slip angle at which lateral force saturates
   double slip_reference_speed_mps{0.25};  ///< regularises slip near standstill (stability)
+  double standstill_speed_mps{0.05};      ///< contact speed below which a stopped wheel holds, 0..1
+  double hold_deflection_m{0.01};  ///< contact displacement that mobilises μN at rest, 0..0.5 m
   /// Rolling resistance coefficient by GroundClass (flat, rocky, challenging): packed soil 0.04,
   /// rocky 0.06, loose drift 0.12 (Wong, Theory of Ground Vehicles, planetary soils).
   std::array<double, 3> rolling_resistance{0.04, 0.06, 0.12};
@@ -159,6 +173,8 @@ struct SoilParams {
     a->Visit("slip_at_peak", &slip_at_peak);
     a->Visit("slip_angle_at_peak_rad", &slip_angle_at_peak_rad);
     a->Visit("slip_reference_speed_mps", &slip_reference_speed_mps);
+    a->Visit("standstill_speed_mps", &standstill_speed_mps);
+    a->Visit("hold_deflection_m", &hold_deflection_m);
     a->Visit("rolling_resistance", &rolling_resistance);
   }
   void Validate() const;

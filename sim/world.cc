@@ -237,6 +237,9 @@ struct World::Impl {
   std::unique_ptr<btSphereShape> sweep_shape;
   Eigen::Isometry3d X_BR{Eigen::Isometry3d::Identity()};  // R in the chassis (COM) frame
   std::array<double, RoverModel::kNumWheels> prev_suspension{};
+  // each contact's sliding displacement since it came to rest (longitudinal, lateral), for the
+  // stand-still hold (SoilParams::hold_deflection_m); zero while the wheel rolls
+  std::array<Eigen::Vector2d, RoverModel::kNumWheels> hold_m{};
   std::array<Eigen::Vector3d, RoverModel::kNumWheels> wheel_hub_B;  // hubs at rest, chassis frame
   btVector3 prev_velocity{0, 0, 0};
 
@@ -510,6 +513,7 @@ void World::Impl::BuildRover(const Pose2Spec& start) {
                       btBroadphaseProxy::StaticFilter);
   sweep_shape = std::make_unique<btSphereShape>(static_cast<btScalar>(w.radius_m));
   for (auto& p : prev_suspension) p = 0.0;
+  for (auto& h : hold_m) h.setZero();
   {
     btVector3 c;
     btScalar radius;
@@ -891,6 +895,21 @@ void World::Impl::UpdateWheels() {
     }
     ws.normal_force_n = load;
 
+    // stand-still: a stopped rover's wheel braked, its contact held as a bristle (SoilParams)
+    const bool braked = hit && load > 0.0 && soil.hold_deflection_m > 0.0 && v == 0.0 &&
+                        omega == 0.0 && ws.target_spin_radps == 0.0;
+    const bool holding = braked && std::hypot(v_x, v_y) < soil.standstill_speed_mps;
+    Eigen::Vector2d& held = hold_m[i];
+    if (!holding) held.setZero();
+    double hold_long = 0.0, hold_lat = 0.0;
+    if (holding) {
+      const double limit = soil.hold_deflection_m;  // |d| at which the hold reaches μN
+      held.x() = std::clamp(held.x() + v_x * dt, -limit, limit);
+      held.y() = std::clamp(held.y() + v_y * dt, -limit, limit);
+      hold_long = -mu_n * held.x() / limit;
+      hold_lat = -mu_n * held.y() / limit;
+    }
+
     // wheel spin, implicit in the servo and the (linear part of the) traction law:
     // J ω' = J ω + dt (τ − r F − τ_rr), τ = K (ω* − ω'), F = k (ω' r − v)
     const double J = wp.inertia_kgm2, K = dp.speed_gain_nm_per_radps;
@@ -900,7 +919,13 @@ void World::Impl::UpdateWheels() {
         (J * w0 + dt * (K * wt + r * k_long * v_x - tau_rr)) / (J + dt * K + dt * r * r * k_long);
     double tau = K * (wt - w1);
     double force = k_long * (w1 * r - v_x);
-    if (std::abs(tau) > dp.max_torque_nm) {
+    // the brake: the wheel stays at zero spin while the torque to hold it is within the motor's
+    const double held_force = std::clamp(-k_long * v_x + hold_long, -mu_n, mu_n);
+    if (braked && std::abs(r * held_force) <= dp.brake_torque_nm) {
+      w1 = 0.0;
+      force = held_force;
+      tau = 0.0;  // the brake holds, not the motor: no motor torque, no copper loss
+    } else if (std::abs(tau) > dp.max_torque_nm) {
       tau = std::copysign(dp.max_torque_nm, tau);
       w1 = (J * w0 + dt * (tau + r * k_long * v_x - tau_rr)) / (J + dt * r * r * k_long);
       force = k_long * (w1 * r - v_x);
@@ -924,7 +949,7 @@ void World::Impl::UpdateWheels() {
     if (load <= 0.0) continue;
     // lateral force, clipped to what the friction circle leaves
     const double lat_max = std::sqrt(std::max(0.0, mu_n * mu_n - force * force));
-    const double lateral = std::clamp(-k_lat * v_y, -lat_max, lat_max);
+    const double lateral = std::clamp(-k_lat * v_y + hold_lat, -lat_max, lat_max);
     const btVector3 f_total = up_W * static_cast<btScalar>(load) +
                               f_t * static_cast<btScalar>(force) +
                               l_t * static_cast<btScalar>(lateral);

@@ -256,6 +256,31 @@ TEST_CASE("A 10 degree slope is climbed, with positive wheel slip") {
   CHECK(sim.safety().events().empty());
 }
 
+TEST_CASE("A rover stopped on a 20 degree slope holds, facing up it or across it; without the hold it creeps") {
+  // the slip law alone is a damper: μN·(v/(slip_at_peak·v_ref)) balances m·g·sin θ only at
+  // v = tan θ/μ · slip_at_peak · v_ref ≈ 2.3 cm/s down a 20° slope with the default soil
+  const TerrainModel t = PlaneTerrain(24, 12, 20.0);
+  const auto drift = [&](double yaw, double hold_deflection_m) {
+    RoverModel model;
+    model.soil.hold_deflection_m = hold_deflection_m;
+    RoverSim sim(t, model, Params(), {12.0, 6.0, yaw});
+    sim.SetCommand({0.0, 0.0});
+    REQUIRE(sim.StepTo(3.0) == StepStatus::kOk);
+    const Eigen::Vector3d p0 = sim.truth().X_WR.translation();
+    REQUIRE(sim.StepTo(23.0) == StepStatus::kOk);
+    return (sim.truth().X_WR.translation() - p0).norm();
+  };
+  const double up = drift(0.0, 0.01), across = drift(M_PI / 2, 0.01);
+  const double up_off = drift(0.0, 0.0), across_off = drift(M_PI / 2, 0.0);
+  MESSAGE("20 s on a 20 deg slope: facing up " << up << " m, across " << across
+                                               << " m; without the hold " << up_off << " m, "
+                                               << across_off << " m");
+  CHECK(up < 0.02);
+  CHECK(across < 0.02);
+  CHECK(up_off > 0.2);
+  CHECK(across_off > 0.2);
+}
+
 TEST_CASE("The same seed and commands give the same run bit for bit") {
   TerrainModel t = PlaneTerrain(20, 12);
   t.rocks.push_back(BoxRock(1, {9.0, 7.4, 0.0}, 0.3, 0.3, 0.15));
