@@ -207,6 +207,36 @@ TEST_CASE("Rock heights are measured, not quantised to the 0.1 m voxels, against
   CHECK(rise == doctest::Approx(0.31).epsilon(0.06));
 }
 
+TEST_CASE("A rock just over the hazard height stays marked while the rover drives up to it, into the blind ring") {
+  // the rover's lidar (1.75 m up, lowest beam -30 deg: blind within 3 m) scans every 0.5 m as
+  // the rover drives up to a 0.34 m dome; the clear band must not erase it when the rover is
+  // close (flat ground and a true pose: on the rocky scene rock 3543 still vanishes, see README)
+  SyntheticTerrain terrain;
+  terrain.rocks = {{{8.0, 0.6}, 0.45, 0.34}};
+  ObstacleMapParams params;
+  params.hazard_height_m = 0.2805;
+  LidarSpec lidar = TestLidar();
+  lidar.channels = 32;
+  lidar.min_elevation_deg = -30.0;
+  lidar.max_elevation_deg = 15.0;
+  ObstacleMapper mapper(params);
+  bool seen = false;
+  for (int k = 0; k <= 14; ++k) {
+    const double x = 0.5 * k;  // the rover at 0 .. 7 m, the rock 8 m out
+    const Eigen::Isometry3d X_WL = SensorPose(terrain, x, 0.0, 1.75);
+    mapper.Insert(ScanLidar(terrain, X_WL, lidar, 40 + k), X_WL);
+    const nav::GridMap grid = mapper.Extract(X_WL.translation());
+    CAPTURE(x);
+    const auto cell = *grid.CellOf({8.0, 0.6});
+    // once seen, the rock stays marked at its height, down to 1 m from the rover
+    seen = seen || grid.at("occupancy", cell) != nav::kUnknownCost;
+    if (seen) {
+      CHECK(grid.at("occupancy", cell) == 90.0f);
+      CHECK(grid.at("rise_m", cell) == doctest::Approx(0.34).epsilon(0.03));
+    }
+  }
+}
+
 TEST_CASE("A pit deeper than the hazard depth is marked") {
   SyntheticTerrain terrain;
   terrain.pits = {RoundPit{{5.0, 1.0}, 0.8, 0.6}, RoundPit{{-4.0, -3.0}, 0.6, 1.0}};
