@@ -50,7 +50,6 @@ GridModeParams ConservativeModeDefaults() {
   p.astar.inflation_band_weight = 2.0;
   p.cost_tolerance = 70.0;
   p.pursuit.max_lookahead_m = 2.0;
-  p.check_drive = false;
   p.exact_track_checks = false;
   p.astar.check_turn_sweep = false;
   p.motion_check.track_margin_m = p.astar.straddle.margin_m;

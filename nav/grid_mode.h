@@ -100,11 +100,13 @@ struct GridModeParams {
 /// 0.8 m/s.
 GridModeParams SafeModeDefaults();
 /// The conservative mode's defaults: cost-weighted A* (α = 3), unknown cells costly, replan on
-/// cost ≥ 70, 0.5 m/s. On its 0.1 m costmap the drive check, the exact track checks and the A*
-/// turn sweep are off and the checks keep the planner's clearance (measured on rocky seeds 1–5:
-/// with them on, 1 of 5 runs reached the goal against 4 of 5 without; an 8-connected path on a
-/// fine grid turns at every other cell, and its wheel tracks are judged at headings the rover
-/// never holds).
+/// cost ≥ 70, 0.5 m/s. It rolls its drives out as the safe mode does (check_drive): over seeds
+/// 1–5 of rocky and challenging conservative and mixed conservative and multi, 3 rock strikes
+/// against 10 without it, and rocky conservative 4 of 5 against 3 of 5. On its 0.1 m costmap
+/// the exact track checks and the A* turn sweep are off and the checks keep the planner's
+/// clearance (with them on too, 30 runs on rocky, challenging and mixed stopped with no path 23
+/// times against 17: an 8-connected path on a fine grid turns at every other cell, and its
+/// wheel tracks are judged at headings the rover never holds).
 GridModeParams ConservativeModeDefaults();
 
 class GridMode final : public NavigationMode {
