@@ -38,6 +38,19 @@ constexpr std::array<std::array<std::uint8_t, 8>, 8> MakeTurnSweep() {
 }
 constexpr auto kTurnSweep = MakeTurnSweep();
 
+// Calls fn(cell) for every in-bounds cell whose centre lies within radius_m of centre's.
+template <class Fn>
+void ForCellsWithin(const GridMap& map, const Eigen::Vector2i& centre, double radius_m,
+                    const Fn& fn) {
+  const double rc = radius_m / map.resolution_m();
+  const int r = static_cast<int>(std::ceil(rc));
+  for (int dy = -r; dy <= r; ++dy)
+    for (int dx = -r; dx <= r; ++dx) {
+      const Eigen::Vector2i c = centre + Eigen::Vector2i(dx, dy);
+      if (map.InBounds(c) && dx * dx + dy * dy <= rc * rc) fn(c);
+    }
+}
+
 }  // namespace
 
 namespace {
@@ -257,21 +270,16 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
   if (straddle && inputs.start_track_escape_m > 0.0) {
     StraddleParams bare = params.straddle;
     bare.margin_m = 0.0;
-    const int r = static_cast<int>(std::ceil(inputs.start_track_escape_m / res));
-    const double r2 = std::pow(inputs.start_track_escape_m / res, 2);
-    for (int dy = -r; dy <= r; ++dy)
-      for (int dx = -r; dx <= r; ++dx) {
-        const Eigen::Vector2i c = *start_cell + Eigen::Vector2i(dx, dy);
-        if (!map.InBounds(c) || dx * dx + dy * dy > r2) continue;
-        std::uint8_t& mask = masks_[map.Index(c)];
-        for (int b = 0; b < kStraddleHeadings; ++b) {
-          if (!(mask & (1u << b))) continue;
-          const double heading = b * std::numbers::pi / kStraddleHeadings;
-          const Eigen::Isometry2d X(Eigen::Translation2d(map.CenterOf(c)) *
-                                    Eigen::Rotation2Dd(heading));
-          if (TracksClearAt(map, layer, bare, X)) mask &= static_cast<std::uint8_t>(~(1u << b));
-        }
+    ForCellsWithin(map, *start_cell, inputs.start_track_escape_m, [&](const Eigen::Vector2i& c) {
+      std::uint8_t& mask = masks_[map.Index(c)];
+      for (int b = 0; b < kStraddleHeadings; ++b) {
+        if (!(mask & (1u << b))) continue;
+        const double heading = b * std::numbers::pi / kStraddleHeadings;
+        const Eigen::Isometry2d X(Eigen::Translation2d(map.CenterOf(c)) *
+                                  Eigen::Rotation2Dd(heading));
+        if (TracksClearAt(map, layer, bare, X)) mask &= static_cast<std::uint8_t>(~(1u << b));
       }
+    });
   }
   if (factor_[start] < 0.0f) {
     const float raw = RawFactor(map.layer(layer)[start], params);
@@ -282,21 +290,15 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
     // reopen the inflated band near the start where clearance does not drop
     const auto& cost = map.layer(layer);
     const float c0 = clearance2[start];
-    const int r = static_cast<int>(std::ceil(params.inflation_radius_m / res));
-    const double r2 = std::pow(params.inflation_radius_m / res, 2);
-    for (int dy = -r; dy <= r; ++dy)
-      for (int dx = -r; dx <= r; ++dx) {
-        const Eigen::Vector2i c = *start_cell + Eigen::Vector2i(dx, dy);
-        if (!map.InBounds(c) || dx * dx + dy * dy > r2) continue;
-        const int i = map.Index(c);
-        if (factor_[i] < 0.0f && clearance2[i] >= c0) {
-          const float f = RawFactor(cost[i], params);
-          if (f < 0.0f) continue;
-          factor_[i] = f;
-          // a reopened cell may be cheaper than any other: the heuristic must know
-          min_factor = std::min(min_factor, static_cast<double>(f));
-        }
-      }
+    ForCellsWithin(map, *start_cell, params.inflation_radius_m, [&](const Eigen::Vector2i& c) {
+      const int i = map.Index(c);
+      if (factor_[i] >= 0.0f || clearance2[i] < c0) return;
+      const float f = RawFactor(cost[i], params);
+      if (f < 0.0f) return;
+      factor_[i] = f;
+      // a reopened cell may be cheaper than any other: the heuristic must know
+      min_factor = std::min(min_factor, static_cast<double>(f));
+    });
   }
 
   // padded copies (a blocked border spares the bounds checks); stamps avoid clearing the
@@ -331,6 +333,7 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
     goal_ref_W = map.CenterOf(*goal_cell_in_map);
     const double tol = params.goal_tolerance_m;
     const double region = std::max(tol, params.goal_region_m);
+    // the region by metric distance from the goal cell's centre (the terminal cost's d)
     const int r = static_cast<int>(std::ceil(region / res));
     for (int dy = -r; dy <= r; ++dy)
       for (int dx = -r; dx <= r; ++dx) {

@@ -899,16 +899,15 @@ void World::Impl::UpdateWheels() {
     const bool braked = hit && load > 0.0 && soil.hold_deflection_m > 0.0 && v == 0.0 &&
                         omega == 0.0 && ws.target_spin_radps == 0.0;
     const bool holding = braked && std::hypot(v_x, v_y) < soil.standstill_speed_mps;
+    // the bristle: the sliding displacement since rest, |d| <= hold_deflection_m, pulls back
+    // with up to μN
     Eigen::Vector2d& held = hold_m[i];
-    if (!holding) held.setZero();
-    double hold_long = 0.0, hold_lat = 0.0;
-    if (holding) {
-      const double limit = soil.hold_deflection_m;  // |d| at which the hold reaches μN
-      held.x() = std::clamp(held.x() + v_x * dt, -limit, limit);
-      held.y() = std::clamp(held.y() + v_y * dt, -limit, limit);
-      hold_long = -mu_n * held.x() / limit;
-      hold_lat = -mu_n * held.y() / limit;
-    }
+    const double limit = soil.hold_deflection_m;
+    held = holding ? Eigen::Vector2d(
+                         (held + dt * Eigen::Vector2d(v_x, v_y)).cwiseMax(-limit).cwiseMin(limit))
+                   : Eigen::Vector2d::Zero();
+    const double hold_long = holding ? -mu_n * held.x() / limit : 0.0;
+    const double hold_lat = holding ? -mu_n * held.y() / limit : 0.0;
 
     // wheel spin, implicit in the servo and the (linear part of the) traction law:
     // J ω' = J ω + dt (τ − r F − τ_rr), τ = K (ω* − ω'), F = k (ω' r − v)
@@ -919,7 +918,7 @@ void World::Impl::UpdateWheels() {
         (J * w0 + dt * (K * wt + r * k_long * v_x - tau_rr)) / (J + dt * K + dt * r * r * k_long);
     double tau = K * (wt - w1);
     double force = k_long * (w1 * r - v_x);
-    // the brake: the wheel stays at zero spin while the torque to hold it is within the motor's
+    // the brake: the wheel stays at zero spin while the torque to hold it is within brake_torque_nm
     const double held_force = std::clamp(-k_long * v_x + hold_long, -mu_n, mu_n);
     if (braked && std::abs(r * held_force) <= dp.brake_torque_nm) {
       w1 = 0.0;
