@@ -17,6 +17,7 @@
 
 #include "sim/bullet_conversions.h"
 #include "sim/demand.h"
+#include "sim/heightfield_ray.h"
 #include "sim/hull_planes.h"
 #include "sim/sphere_sweep.h"
 #include "sim/validate.h"
@@ -108,7 +109,6 @@ struct World::Impl {
     std::unique_ptr<btBvhTriangleMeshShape> shape;
     std::unique_ptr<btCollisionObject> object;
     Eigen::Vector2d min_m, max_m;  // xy bounds
-    double min_z{0}, max_z{0};
   };
   struct RockBody {
     std::unique_ptr<btConvexHullShape> shape;
@@ -169,13 +169,6 @@ struct World::Impl {
   double RayCast(const btVector3& o, const btVector3& d, double max_range) const;
   // the nearest rock hit of the ray before `bound`, else `bound`
   double RockRay(const btVector3& o, const btVector3& d, double bound) const;
-  // the terrain's first hit along the ray within t_limit, and the exit of the tile it lies in
-  struct TerrainRayHit {
-    bool hit{false};
-    double t{0.0};
-    double tile_exit{0.0};
-  };
-  TerrainRayHit TerrainRay(const btVector3& o, const btVector3& d, double t_limit) const;
   double RayCastBullet(const btCollisionWorld& w, const btVector3& o, const btVector3& d,
                        double max_range) const;
 
@@ -204,6 +197,8 @@ struct World::Impl {
   // vertex column / row
   std::vector<int> lattice_ix, lattice_iy;
   std::vector<double> lattice_xm, lattice_ym;
+  // the lattice for sensor rays (the tiles' triangles, walked as a grid)
+  std::unique_ptr<HeightfieldRay> ground_rays;
   std::vector<Eigen::Vector3d> sweep_vertices;  // scratch of SweepGround (no allocation per step)
   std::vector<unsigned> rock_stamp;             // ForRocksNear: visited mark per rock
   unsigned stamp{0};
@@ -289,6 +284,13 @@ void World::Impl::BuildTerrain() {
     lattice_xm.push_back(static_cast<double>(static_cast<btScalar>(g.CenterOf(i, 0).x())));
   for (int j : ly)
     lattice_ym.push_back(static_cast<double>(static_cast<btScalar>(g.CenterOf(0, j).y())));
+  {
+    std::vector<float> z;
+    z.reserve(lx.size() * ly.size());
+    for (int j : ly)
+      for (int i : lx) z.push_back(static_cast<float>(terrain.height_m[g.Index(i, j)]));
+    ground_rays = std::make_unique<HeightfieldRay>(lattice_xm, lattice_ym, std::move(z));
+  }
   const int quads_x = static_cast<int>(lx.size()) - 1, quads_y = static_cast<int>(ly.size()) - 1;
   const int tc = params.tile_cells;
   tiles_x = (quads_x + tc - 1) / tc;
@@ -305,8 +307,6 @@ void World::Impl::BuildTerrain() {
       const int nvx = qx1 - qx0 + 1, nvy = qy1 - qy0 + 1;
       // vertices at the cell centres of the lattice
       tile.vertices.reserve(3 * nvx * nvy);
-      tile.min_z = std::numeric_limits<double>::max();
-      tile.max_z = std::numeric_limits<double>::lowest();
       for (int j = qy0; j <= qy1; ++j) {
         for (int i = qx0; i <= qx1; ++i) {
           const Eigen::Vector2d c = g.CenterOf(lx[i], ly[j]);
@@ -314,8 +314,6 @@ void World::Impl::BuildTerrain() {
           tile.vertices.push_back(static_cast<btScalar>(c.x()));
           tile.vertices.push_back(static_cast<btScalar>(c.y()));
           tile.vertices.push_back(static_cast<btScalar>(h));
-          tile.min_z = std::min(tile.min_z, h);
-          tile.max_z = std::max(tile.max_z, h);
         }
       }
       tile.min_m = g.CenterOf(lx[qx0], ly[qy0]);
@@ -1016,23 +1014,13 @@ void World::Impl::UpdateState() {
 }
 
 double World::Impl::RayCast(const btVector3& o, const btVector3& d, double max_range) const {
-  // The first hit is the nearer of the rocks' and the terrain's. The terrain goes first: a ray
-  // that meets the ground need not look for rocks beyond the ground's tile, and most rays meet
-  // it. The result is the one of walking the rocks over the whole range first and the terrain
-  // up to the nearest rock after (the terrain's hit is computed over a segment that ends at the
-  // nearer of its tile's exit and that rock, so a rock before the ground's tile exit casts the
-  // terrain again with that bound).
-  const TerrainRayHit ground = TerrainRay(o, d, max_range);
-  const double bound =
-      ground.hit ? std::min(max_range, std::max(ground.tile_exit, ground.t)) : max_range;
+  // the ground first: most rays meet it, and a rock counts only before the ground's hit
+  const Eigen::Vector3d oe(o.x(), o.y(), o.z()), de(d.x(), d.y(), d.z());
+  const double ground = ground_rays->Cast(oe, de, max_range);
+  const double bound = ground >= 0.0 ? ground : max_range;
   const double rock = RockRay(o, d, bound);
-  if (rock < bound) {
-    double best = rock;
-    const TerrainRayHit clipped = TerrainRay(o, d, rock);
-    if (clipped.hit && clipped.t < best) best = clipped.t;
-    return best < max_range ? best : -1.0;
-  }
-  return ground.hit && ground.t < max_range ? ground.t : -1.0;
+  if (rock < bound) return rock;
+  return ground;
 }
 
 double World::Impl::RockRay(const btVector3& o, const btVector3& d, double bound) const {
@@ -1114,68 +1102,6 @@ double World::Impl::RockRay(const btVector3& o, const btVector3& d, double bound
       break;
   }
   return best;
-}
-
-World::Impl::TerrainRayHit World::Impl::TerrainRay(const btVector3& o, const btVector3& d,
-                                                   double t_limit) const {
-  // tiles in order along the ray, each clipped to its xy box; the first hit ends it
-  TerrainRayHit out;
-  const double ox = o.x(), oy = o.y(), dx = d.x(), dy = d.y();
-  const double inf = std::numeric_limits<double>::infinity();
-  const double tile_x0 = mesh_min.x(), tile_y0 = mesh_min.y();
-  // clip the ray to the mesh box
-  double t_lo = 0.0, t_hi = t_limit;
-  for (int a = 0; a < 2; ++a) {
-    const double oa = a == 0 ? ox : oy, da = a == 0 ? dx : dy;
-    const double lo = a == 0 ? mesh_min.x() : mesh_min.y(),
-                 hi = a == 0 ? mesh_max.x() : mesh_max.y();
-    if (std::abs(da) < 1e-12) {
-      if (oa < lo || oa > hi) return out;
-      continue;
-    }
-    double ta = (lo - oa) / da, tb = (hi - oa) / da;
-    if (ta > tb) std::swap(ta, tb);
-    t_lo = std::max(t_lo, ta);
-    t_hi = std::min(t_hi, tb);
-  }
-  if (t_lo > t_hi) return out;
-  const double px = ox + t_lo * dx, py = oy + t_lo * dy;
-  int tx = std::clamp(static_cast<int>((px - tile_x0) / tile_size_m), 0, tiles_x - 1);
-  int ty = std::clamp(static_cast<int>((py - tile_y0) / tile_size_m), 0, tiles_y - 1);
-  const int step_x = dx > 0 ? 1 : -1, step_y = dy > 0 ? 1 : -1;
-  double t_cur = t_lo;
-  while (t_cur <= t_hi && tx >= 0 && ty >= 0 && tx < tiles_x && ty < tiles_y) {
-    // exit of this tile
-    const double ex =
-        std::abs(dx) > 1e-12 ? ((tile_x0 + (tx + (dx > 0 ? 1 : 0)) * tile_size_m) - ox) / dx : inf;
-    const double ey =
-        std::abs(dy) > 1e-12 ? ((tile_y0 + (ty + (dy > 0 ? 1 : 0)) * tile_size_m) - oy) / dy : inf;
-    const double t_exit = std::min({ex, ey, t_hi});
-    const Tile& tile = tiles[ty * tiles_x + tx];
-    // skip the tile when the ray segment passes wholly above or below it
-    const double z_a = o.z() + t_cur * d.z(), z_b = o.z() + t_exit * d.z();
-    if (std::min(z_a, z_b) <= tile.max_z + 1e-3 && std::max(z_a, z_b) >= tile.min_z - 1e-3) {
-      const double pad = 1e-3;
-      const double ta = std::max(0.0, t_cur - pad), tb = t_exit + pad;
-      const btVector3 from = o + d * static_cast<btScalar>(ta);
-      const btVector3 to = o + d * static_cast<btScalar>(tb);
-      ClosestTriangleHit cb(from, to);
-      const_cast<btBvhTriangleMeshShape*>(tile.shape.get())->performRaycast(&cb, from, to);
-      if (cb.hit) {
-        out.hit = true;
-        out.t = ta + cb.m_hitFraction * (tb - ta);
-        out.tile_exit = t_exit;
-        return out;
-      }
-    }
-    if (t_exit >= t_hi) break;
-    if (ex < ey)
-      tx += step_x;
-    else
-      ty += step_y;
-    t_cur = t_exit;
-  }
-  return out;
 }
 
 double World::Impl::RayCastBullet(const btCollisionWorld& w, const btVector3& o, const btVector3& d,

@@ -38,8 +38,11 @@
 /// and command sequence give the same states bit for bit (single-threaded physics, no clock).
 ///
 /// Ray casting (sensors, see sim/lidar.h, sim/depth_camera.h): against the terrain and the rocks
-/// (not the rover itself), on up to WorldParams::ray_threads threads, each thread with its own
-/// btCollisionWorld holding the shared shapes (one shared world across threads returns wrong hits).
+/// (not the rover itself), on up to WorldParams::ray_threads threads. CastRays walks the tiles'
+/// own triangles as a grid (sim/heightfield_ray.h) and the rock bins by DDA with each rock's
+/// exact planes; CastRaysBullet is Bullet's rayTest through one btCollisionWorld per thread
+/// holding the shared shapes (one shared world across threads returns wrong hits), kept as the
+/// reference the tests and `rover bench sim` compare against.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
@@ -157,10 +160,10 @@ class World {
   int num_tiles() const;
 
   /// Casts rays from `origin_W` along unit `dirs_W`. `ranges_m[i]` = distance to the first hit
-  /// within max_range_m, or −1 for no hit. Uses `threads` (≤ params().ray_threads) threads, each
-  /// on its own collision world. Batched: the tiles a ray can meet are walked in order along the
-  /// ray and the walk stops at the first hit, and rocks are tested against their bounding
-  /// spheres first.
+  /// within max_range_m, or −1 for no hit. Uses `threads` (≤ params().ray_threads) threads.
+  /// The terrain lattice is walked block by block and quad by quad along the ray, stopping at the
+  /// first hit (sim/heightfield_ray.h); rocks count only before that hit and are tested against
+  /// their bounding spheres first.
   void CastRays(const Eigen::Vector3d& origin_W, const std::vector<Eigen::Vector3f>& dirs_W,
                 double max_range_m, int threads, std::vector<float>* ranges_m) const;
   /// The same through Bullet's own btCollisionWorld::rayTest per ray (the reference the batched
