@@ -1,9 +1,6 @@
 #include "sim/world.h"
 
-#include <BulletCollision/NarrowPhaseCollision/btContinuousConvexCollision.h>
-#include <BulletCollision/NarrowPhaseCollision/btGjkEpaPenetrationDepthSolver.h>
 #include <BulletCollision/NarrowPhaseCollision/btRaycastCallback.h>
-#include <BulletCollision/NarrowPhaseCollision/btVoronoiSimplexSolver.h>
 #include <LinearMath/btGeometryUtil.h>
 #include <btBulletDynamicsCommon.h>
 
@@ -16,9 +13,9 @@
 #include <thread>
 
 #include "sim/bullet_conversions.h"
+#include "sim/convex_polytope.h"
 #include "sim/demand.h"
 #include "sim/heightfield_ray.h"
-#include "sim/hull_planes.h"
 #include "sim/sphere_sweep.h"
 #include "sim/validate.h"
 
@@ -114,6 +111,7 @@ struct World::Impl {
     std::unique_ptr<btConvexHullShape> shape;
     std::unique_ptr<btCollisionObject> object;
     std::vector<Eigen::Vector4d> planes_W;  // n·p + d ≤ 0 inside, exact (no margin)
+    ConvexPolytope hull;                    // exact, for the wheels' sweeps
     Eigen::Vector3d center_W{0, 0, 0};
     double radius_m{0.0};
     double top_z_m{-1e300};  // highest vertex: rays passing the sphere wholly above it miss
@@ -229,7 +227,6 @@ struct World::Impl {
   std::vector<std::unique_ptr<btConvexHullShape>> wheel_shapes;
   std::unique_ptr<btCompoundShape> chassis_shape;
   std::unique_ptr<btRigidBody> chassis;
-  std::unique_ptr<btSphereShape> sweep_shape;
   Eigen::Isometry3d X_BR{Eigen::Isometry3d::Identity()};  // R in the chassis (COM) frame
   std::array<double, RoverModel::kNumWheels> prev_suspension{};
   // each contact's sliding displacement since it came to rest (longitudinal, lateral), for the
@@ -369,7 +366,8 @@ void World::Impl::BuildRocks() {
     body.center_W = mean;
     std::vector<Eigen::Vector3d> hull_W;
     for (const auto& v : r.hull_R) hull_W.push_back(X_WRk * v);
-    body.planes_W = ConvexHullPlanes(hull_W);  // see sim/hull_planes.h for why not btGeometryUtil
+    body.hull = ConvexPolytope::FromPoints(hull_W);
+    body.planes_W = body.hull.planes;  // see sim/hull_planes.h for why not btGeometryUtil
     for (const Eigen::Vector4d& pl : body.planes_W) {
       // plane in the local frame: n·q + d = 0 with q = p − mean
       btVector3 local(static_cast<btScalar>(pl.x()), static_cast<btScalar>(pl.y()),
@@ -509,7 +507,6 @@ void World::Impl::BuildRover(const Pose2Spec& start) {
   chassis->setUserIndex(kChassisIndex);
   world->addRigidBody(chassis.get(), btBroadphaseProxy::DefaultFilter,
                       btBroadphaseProxy::StaticFilter);
-  sweep_shape = std::make_unique<btSphereShape>(static_cast<btScalar>(w.radius_m));
   for (auto& p : prev_suspension) p = 0.0;
   for (auto& h : hold_m) h.setZero();
   {
@@ -637,39 +634,25 @@ World::Impl::GroundHit World::Impl::SweepGround(const Eigen::Vector3d& from,
       }
     }
   }
+  // rocks whose bounding sphere comes within reach of the swept sphere: their exact hulls' faces,
+  // edges and vertices (sim/convex_polytope.h), tagged with the rock's index + 1
+  const Eigen::Vector3d d = to - from;
+  const double dd = std::max(d.squaredNorm(), 1e-18);
+  ForRocksNear(lo, hi, [&](int k) {
+    const RockBody& rb = rocks[k];
+    const double s = std::clamp((rb.center_W - from).dot(d) / dd, 0.0, 1.0);
+    if ((from + s * d - rb.center_W).norm() > rb.radius_m + r) return;
+    sweep.set_tag(k + 1);
+    rb.hull.Sweep(&sweep, from, to, r);
+  });
   GroundHit out;
   if (sweep.hit()) {
     out.hit = true;
     out.fraction = sweep.fraction();
     out.p_W = sweep.point();
     out.n_W = sweep.normal();
+    if (sweep.tag() > 0) out.rock_id = rocks[sweep.tag() - 1].id;
   }
-  // rocks whose bounding sphere comes within reach of the swept sphere: Bullet's continuous
-  // convex cast against the hull, as btCollisionWorld::objectQuerySingle does for a sweep
-  const Eigen::Vector3d d = to - from;
-  const double dd = std::max(d.squaredNorm(), 1e-18);
-  const btTransform from_T(btQuaternion::getIdentity(), bt::ToBt(from));
-  const btTransform to_T(btQuaternion::getIdentity(), bt::ToBt(to));
-  ForRocksNear(lo, hi, [&](int k) {
-    const RockBody& rb = rocks[k];
-    const double s = std::clamp((rb.center_W - from).dot(d) / dd, 0.0, 1.0);
-    if ((from + s * d - rb.center_W).norm() > rb.radius_m + r + 0.05) return;
-    btConvexCast::CastResult cast;
-    cast.m_allowedPenetration = 0;
-    btVoronoiSimplexSolver simplex;
-    btGjkEpaPenetrationDepthSolver epa;
-    btContinuousConvexCollision caster(sweep_shape.get(), rb.shape.get(), &simplex, &epa);
-    const btTransform& T_rock = rb.object->getWorldTransform();
-    if (!caster.calcTimeOfImpact(from_T, to_T, T_rock, T_rock, cast)) return;
-    if (cast.m_normal.length2() <= btScalar(0.0001)) return;
-    if (cast.m_fraction >= out.fraction && out.hit) return;
-    if (cast.m_fraction > 1) return;
-    out.hit = true;
-    out.fraction = cast.m_fraction;
-    out.p_W = bt::ToEigen(cast.m_hitPoint);
-    out.n_W = bt::ToEigen(cast.m_normal.normalized());
-    out.rock_id = rb.id;
-  });
   return out;
 }
 

@@ -22,8 +22,10 @@
 ///    btCollisionWorld::convexSweepTest through the broadphase with GJK per triangle. It is the
 ///    exact swept-sphere contact, so a flat stretch gives the face normal and edges no jolt
 ///    (no internal-edge correction is needed; the chassis' own, rare, terrain contacts take
-///    Bullet's normals as they come). Rocks near the sweep (rock bins + bounding spheres) get
-///    Bullet's btContinuousConvexCollision as before;
+///    Bullet's normals as they come). Rocks near the sweep (rock bins + bounding spheres) are
+///    swept against their exact hulls' faces, edges and vertices the same way
+///    (sim/convex_polytope.h), ~5× cheaper than Bullet's btContinuousConvexCollision (GJK
+///    conservative advancement, which also rounds the hull's edges by its margin);
 ///  - the dynamics world holds the chassis, the terrain tiles and only the rocks within reach
 ///    of the chassis (refreshed whenever it has moved 0.5 m; 1 m of slack), since Bullet walks
 ///    every object each step (AABBs, islands); the ray casters' worlds hold every rock.

@@ -1,0 +1,36 @@
+#pragma once
+/// ConvexPolytope: a rock's hull as vertices, edges and face triangles (exact, no margin), for
+/// the wheels' swept-sphere contact in sim::World. Built once per rock from its hull points by
+/// btConvexHullComputer (exact integer arithmetic; coplanar points make one face, fanned into
+/// triangles), with the face planes of sim/hull_planes.h for a quick rejection.
+///
+/// Sweep() gives a SphereSweep the polytope's features (each edge and vertex once): the first
+/// contact is then the exact one of the sphere with the solid's surface, a few times cheaper than
+/// a GJK conservative-advancement cast (Bullet's btContinuousConvexCollision), which also
+/// rounds the hull's edges by its collision margin.
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+#include "sim/sphere_sweep.h"
+
+namespace rover::sim {
+
+struct ConvexPolytope {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<std::array<int, 2>> edges;      ///< each hull edge once (vertex indices)
+  std::vector<std::array<int, 3>> triangles;  ///< the faces, fanned (vertex indices)
+  std::vector<Eigen::Vector4d> planes;        ///< outward n·p + d ≤ 0 inside, |n| = 1
+
+  /// The hull of `points`; empty (no vertices) when they span no volume.
+  static ConvexPolytope FromPoints(const std::vector<Eigen::Vector3d>& points);
+
+  bool empty() const { return planes.empty(); }
+
+  /// Tests the swept sphere against the surface: no feature is tested when the sweep's segment
+  /// stays outside the faces' planes pushed out by the radius (then no contact is possible).
+  void Sweep(SphereSweep* sweep, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
+             double radius_m) const;
+};
+
+}  // namespace rover::sim
