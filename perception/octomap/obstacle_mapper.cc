@@ -7,11 +7,12 @@
 #include <cstdint>
 #include <iterator>
 #include <limits>
-#include <unordered_map>
 #include <utility>
 #include <vector>
 
 #include "perception/octomap/octree_crop.h"
+#include "perception/octomap/octree_inner_update.h"
+#include "perception/octomap/voxel_height_table.h"
 
 namespace rover::perception {
 namespace {
@@ -63,7 +64,7 @@ struct ObstacleMapper::Tree {
   // the highest and lowest point height measured in each voxel ever hit (packed key): the
   // extraction compares true heights, not voxel centres (a 0.36 m rock is 3 or 4 voxels tall
   // depending on where the voxel grid cuts it, against a 0.33 m limit)
-  std::unordered_map<std::uint64_t, std::pair<float, float>> z_range;
+  VoxelHeightTable z_range;
 
   // bins points by voxel key: the distinct keys in `keys`, the heights merged into z_range
   void Bin() {
@@ -77,11 +78,7 @@ struct ObstacleMapper::Tree {
         hi = std::max(hi, keyed[i].second);
       }
       keys.push_back(key);
-      const auto [it, fresh] = z_range.try_emplace(key, lo, hi);
-      if (!fresh) {
-        it->second.first = std::min(it->second.first, lo);
-        it->second.second = std::max(it->second.second, hi);
-      }
+      z_range.Merge(key, lo, hi);
     }
   }
 };
@@ -97,7 +94,7 @@ std::size_t ObstacleMapper::num_leaves() const { return tree_->octree.getNumLeaf
 
 void ObstacleMapper::Clear() {
   tree_->octree.clear();
-  tree_->z_range.clear();
+  tree_->z_range.Clear();
 }
 
 ObstacleInsertStats ObstacleMapper::Insert(const std::vector<Eigen::Vector3f>& points_L,
@@ -144,8 +141,14 @@ ObstacleInsertStats ObstacleMapper::Insert(const std::vector<Eigen::Vector3f>& p
   // one occupied update per distinct voxel; clear the band above each column's top hit
   const int band =
       static_cast<int>(std::lround(params_.clear_band_m / params_.octree_resolution_m));
+  octomap::OcTreeKey touched_lo(0xffff, 0xffff, 0xffff), touched_hi(0, 0, 0);
   for (std::size_t i = 0; i < keys.size(); ++i) {
     const octomap::OcTreeKey key = Unpack(keys[i]);
+    for (int a = 0; a < 3; ++a) touched_lo[a] = std::min(touched_lo[a], key[a]);
+    touched_hi[0] = std::max(touched_hi[0], key[0]);
+    touched_hi[1] = std::max(touched_hi[1], key[1]);
+    touched_hi[2] = std::max<octomap::key_type>(
+        touched_hi[2], static_cast<octomap::key_type>(std::min(0xffff, key[2] + band)));
     octree.updateNode(key, true, /*lazy_eval=*/true);
     ++stats.voxels_hit;
     const bool column_top = i + 1 == keys.size() || (keys[i + 1] >> 16) != (keys[i] >> 16);
@@ -159,7 +162,9 @@ ObstacleInsertStats ObstacleMapper::Insert(const std::vector<Eigen::Vector3f>& p
       ++stats.voxels_cleared;
     }
   }
-  octree.updateInnerOccupancy();
+  if (!keys.empty() && octree.getRoot() != nullptr) {
+    UpdateInnerOccupancyIn(octree, touched_lo, touched_hi);
+  }
   return stats;
 }
 
@@ -218,12 +223,10 @@ nav::GridMap ObstacleMapper::Extract(const Eigen::Vector3d& p_WR) {
   // forget what is far behind: prune when the rover moved a quarter of the keep radius
   if ((p_WR.head<2>() - last_prune_W_).norm() > 0.25 * params_.keep_radius_m) {
     CropOctree(octree, p_WR.head<2>(), params_.keep_radius_m);
-    for (auto it = tree_->z_range.begin(); it != tree_->z_range.end();) {
-      const octomap::point3d c = octree.keyToCoord(Unpack(it->first));
-      const bool gone =
-          Eigen::Vector2d(c.x() - p_WR.x(), c.y() - p_WR.y()).norm() > params_.keep_radius_m;
-      it = gone ? tree_->z_range.erase(it) : std::next(it);
-    }
+    tree_->z_range.Retain([&](std::uint64_t packed) {
+      const octomap::point3d c = octree.keyToCoord(Unpack(packed));
+      return Eigen::Vector2d(c.x() - p_WR.x(), c.y() - p_WR.y()).norm() <= params_.keep_radius_m;
+    });
     last_prune_W_ = p_WR.head<2>();
   }
 
@@ -250,10 +253,9 @@ nav::GridMap ObstacleMapper::Extract(const Eigen::Vector3d& p_WR) {
       // a single voxel with measured points: their true heights (merged blocks and voxels
       // without a record keep the voxel centres)
       if (size < 1.5 * res) {
-        const auto found = tree_->z_range.find(Pack(key));
-        if (found != tree_->z_range.end()) {
-          z_bottom = found->second.first;
-          z_top = found->second.second;
+        if (const auto* found = tree_->z_range.Find(Pack(key))) {
+          z_bottom = found->first;
+          z_top = found->second;
         }
       }
       const int fx0 = std::max(0, static_cast<int>(std::lround((x - half - lo.x()) / res)));
