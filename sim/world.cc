@@ -9,6 +9,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <mutex>
 #include <sstream>
 #include <thread>
 
@@ -116,6 +117,7 @@ struct World::Impl {
     double radius_m{0.0};
     double top_z_m{-1e300};  // highest vertex: rays passing the sphere wholly above it miss
     int id{0};
+    int terrain_index{0};  // in terrain.rocks
     bool in_world{false};  // in the dynamics world (near the rover)
   };
   // one collision world per ray-casting thread, holding its own objects over the shared shapes
@@ -134,7 +136,10 @@ struct World::Impl {
   void BuildTerrain();
   void BuildRocks();
   void BuildRover(const Pose2Spec& start);
+  // the reference ray caster's worlds, made on first use (they need every rock's shape)
   void BuildQueryWorlds();
+  // the rock's Bullet shape and object (for the chassis' contacts), made once when first needed
+  void EnsureRockShape(int k);
   // the first ground contact of the wheel sphere swept from `from` to `to` (terrain grid in
   // closed form, rocks near the sweep by Bullet's continuous convex cast)
   struct GroundHit {
@@ -236,6 +241,7 @@ struct World::Impl {
   btVector3 prev_velocity{0, 0, 0};
 
   std::vector<QueryWorld> query_worlds;
+  std::once_flag query_worlds_built;
 
   RoverState state;
   std::vector<Contact> contacts;
@@ -341,7 +347,6 @@ void World::Impl::BuildTerrain() {
 }
 
 void World::Impl::BuildRocks() {
-  constexpr double kMargin = 0.02;  // Bullet's contact margin, compensated by shrinking the faces
   int max_id = -1;
   for (const Rock& r : terrain.rocks) max_id = std::max(max_id, r.id);
   rock_index_of_id.assign(max_id + 1, -1);
@@ -352,49 +357,22 @@ void World::Impl::BuildRocks() {
     body.id = r.id;
     const Eigen::Isometry3d X_WRk =
         Eigen::Translation3d(r.center_W) * Eigen::AngleAxisd(r.yaw_rad, Eigen::Vector3d::UnitZ());
-    // exact face planes in the world frame (for the ray caster) and the bounding sphere
-    btAlignedObjectArray<btVector3> verts, planes, shrunk;
+    // exact hull and face planes in the world frame (wheels, rays), the bounding sphere; the
+    // Bullet shape for the chassis' contacts is made when the rock first comes near the rover
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (const auto& v : r.hull_R) mean += X_WRk * v;
     mean /= static_cast<double>(r.hull_R.size());
+    std::vector<Eigen::Vector3d> hull_W;
     for (const auto& v : r.hull_R) {
       const Eigen::Vector3d p_W = X_WRk * v;
-      verts.push_back(bt::ToBt(Eigen::Vector3d(p_W - mean)));
+      hull_W.push_back(p_W);
       body.radius_m = std::max(body.radius_m, (p_W - mean).norm());
       body.top_z_m = std::max(body.top_z_m, p_W.z());
     }
     body.center_W = mean;
-    std::vector<Eigen::Vector3d> hull_W;
-    for (const auto& v : r.hull_R) hull_W.push_back(X_WRk * v);
+    body.terrain_index = static_cast<int>(&r - terrain.rocks.data());
     body.hull = ConvexPolytope::FromPoints(hull_W);
     body.planes_W = body.hull.planes;  // see sim/hull_planes.h for why not btGeometryUtil
-    for (const Eigen::Vector4d& pl : body.planes_W) {
-      // plane in the local frame: n·q + d = 0 with q = p − mean
-      btVector3 local(static_cast<btScalar>(pl.x()), static_cast<btScalar>(pl.y()),
-                      static_cast<btScalar>(pl.z()));
-      local[3] = static_cast<btScalar>(pl.w() + pl.head<3>().dot(mean));
-      planes.push_back(local);
-    }
-    for (int i = 0; i < planes.size(); ++i) planes[i][3] += static_cast<btScalar>(kMargin);
-    btGeometryUtil::getVerticesFromPlaneEquations(planes, shrunk);
-    body.shape = std::make_unique<btConvexHullShape>();
-    // Bullet's plane intersection can return far-off vertices for nearly parallel faces of
-    // thin hulls (seen: a 0.24 m rock reaching 2.3 m); such a shrunk hull is not used
-    bool shrunk_ok = shrunk.size() >= 4;
-    for (int i = 0; i < shrunk.size() && shrunk_ok; ++i)
-      shrunk_ok = bt::ToEigen(shrunk[i]).norm() <= body.radius_m + 1e-6;
-    const auto& use = shrunk_ok ? shrunk : verts;
-    for (int i = 0; i < use.size(); ++i) body.shape->addPoint(use[i], false);
-    body.shape->recalcLocalAabb();
-    body.shape->setMargin(static_cast<btScalar>(shrunk_ok ? kMargin : 0.0));
-    body.object = std::make_unique<btCollisionObject>();
-    body.object->setCollisionShape(body.shape.get());
-    body.object->setWorldTransform(btTransform(btQuaternion::getIdentity(), bt::ToBt(mean)));
-    body.object->setUserIndex(r.id);
-    body.object->setFriction(static_cast<btScalar>(model.soil.friction_coefficient));
-    body.object->setCollisionFlags(body.object->getCollisionFlags() |
-                                   btCollisionObject::CF_STATIC_OBJECT);
-    body.object->setActivationState(ISLAND_SLEEPING);  // static: no AABB update per step
     // not in the dynamics world yet: UpdateNearRocks() adds the rocks near the rover
     rock_index_of_id[r.id] = static_cast<int>(rocks.size());
     rocks.push_back(std::move(body));
@@ -430,6 +408,45 @@ void World::Impl::BuildRocks() {
     }
     ray_bin_start[b + 1] = static_cast<int>(ray_spheres.size());
   }
+}
+
+void World::Impl::EnsureRockShape(int k) {
+  RockBody& body = rocks[k];
+  if (body.object) return;
+  constexpr double kMargin = 0.02;  // Bullet's contact margin, compensated by shrinking the faces
+  const Rock& r = terrain.rocks[body.terrain_index];
+  const Eigen::Isometry3d X_WRk =
+      Eigen::Translation3d(r.center_W) * Eigen::AngleAxisd(r.yaw_rad, Eigen::Vector3d::UnitZ());
+  const Eigen::Vector3d& mean = body.center_W;
+  btAlignedObjectArray<btVector3> verts, planes, shrunk;
+  for (const auto& v : r.hull_R) verts.push_back(bt::ToBt(Eigen::Vector3d(X_WRk * v - mean)));
+  for (const Eigen::Vector4d& pl : body.planes_W) {
+    // plane in the local frame: n·q + d = 0 with q = p − mean
+    btVector3 local(static_cast<btScalar>(pl.x()), static_cast<btScalar>(pl.y()),
+                    static_cast<btScalar>(pl.z()));
+    local[3] = static_cast<btScalar>(pl.w() + pl.head<3>().dot(mean));
+    planes.push_back(local);
+  }
+  for (int i = 0; i < planes.size(); ++i) planes[i][3] += static_cast<btScalar>(kMargin);
+  btGeometryUtil::getVerticesFromPlaneEquations(planes, shrunk);
+  body.shape = std::make_unique<btConvexHullShape>();
+  // Bullet's plane intersection can return far-off vertices for nearly parallel faces of
+  // thin hulls (seen: a 0.24 m rock reaching 2.3 m); such a shrunk hull is not used
+  bool shrunk_ok = shrunk.size() >= 4;
+  for (int i = 0; i < shrunk.size() && shrunk_ok; ++i)
+    shrunk_ok = bt::ToEigen(shrunk[i]).norm() <= body.radius_m + 1e-6;
+  const auto& use = shrunk_ok ? shrunk : verts;
+  for (int i = 0; i < use.size(); ++i) body.shape->addPoint(use[i], false);
+  body.shape->recalcLocalAabb();
+  body.shape->setMargin(static_cast<btScalar>(shrunk_ok ? kMargin : 0.0));
+  body.object = std::make_unique<btCollisionObject>();
+  body.object->setCollisionShape(body.shape.get());
+  body.object->setWorldTransform(btTransform(btQuaternion::getIdentity(), bt::ToBt(mean)));
+  body.object->setUserIndex(r.id);
+  body.object->setFriction(static_cast<btScalar>(model.soil.friction_coefficient));
+  body.object->setCollisionFlags(body.object->getCollisionFlags() |
+                                 btCollisionObject::CF_STATIC_OBJECT);
+  body.object->setActivationState(ISLAND_SLEEPING);  // static: no AABB update per step
 }
 
 void World::Impl::BuildRover(const Pose2Spec& start) {
@@ -536,7 +553,10 @@ void World::Impl::BuildQueryWorlds() {
       q.objects.push_back(std::move(o));
     };
     for (auto& tile : tiles) add(tile.shape.get(), btTransform::getIdentity(), kTerrainIndex);
-    for (auto& rock : rocks) add(rock.shape.get(), rock.object->getWorldTransform(), rock.id);
+    for (int k = 0; k < static_cast<int>(rocks.size()); ++k) {
+      EnsureRockShape(k);
+      add(rocks[k].shape.get(), rocks[k].object->getWorldTransform(), rocks[k].id);
+    }
     q.world->updateAabbs();
   }
 }
@@ -732,6 +752,7 @@ void World::Impl::UpdateNearRocks(bool force) {
     }
   for (int k : near_scratch)
     if (!rocks[k].in_world) {
+      EnsureRockShape(k);
       world->addCollisionObject(rocks[k].object.get(), btBroadphaseProxy::StaticFilter,
                                 btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter);
       rocks[k].in_world = true;
@@ -1120,7 +1141,6 @@ World::World(const TerrainModel& terrain, const RoverModel& model, const WorldPa
   m.BuildRover(start);
   m.UpdateNearRocks(true);
   m.world->updateAabbs();
-  m.BuildQueryWorlds();
   m.UpdateState();
   m.prev_velocity = btVector3(0, 0, 0);
 }
@@ -1224,6 +1244,7 @@ void World::CastRaysBullet(const Eigen::Vector3d& origin_W,
   ROVER_DEMAND(ranges_m != nullptr);
   ranges_m->resize(dirs_W.size());
   const btVector3 o = bt::ToBt(origin_W);
+  std::call_once(impl_->query_worlds_built, [this] { impl_->BuildQueryWorlds(); });
   const Impl& m = *impl_;
   ParallelFor(static_cast<int>(dirs_W.size()), std::min(threads, m.params.ray_threads),
               [&](int k, int b, int e) {
