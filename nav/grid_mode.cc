@@ -306,7 +306,9 @@ GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursui
   }
   // a turn on the spot starts from standstill: a rover still rolling would skid on past the
   // place the turn was checked at
-  if (Rolling(in)) return Settle();
+  // (reversing along the path goes on until the turn is clear: see Recover)
+  const bool reversing = in.speed_mps < -params_.motion_check.max_turn_start_speed_mps;
+  if (Rolling(in) && !reversing) return Settle();
   // the whole turn to the carrot's bearing must be clear (a turn stopped half-way leaves the
   // rover no better placed); else stop and plan again from here, where the planner knows which
   // directions the rover can turn to (PlanInputs::start_blocked_directions)
@@ -315,7 +317,8 @@ GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursui
   Eigen::Vector2d blocking;
   // one pass when the turn is clear of obstacles and unobserved ground alike (the usual case);
   // a second only to tell which refused it
-  if (TurnClear(in, pursuit.cmd, turn_s, /*unknown_blocks=*/true, &blocking)) return choice;
+  if (TurnClear(in, pursuit.cmd, turn_s, /*unknown_blocks=*/true, &blocking))
+    return reversing ? Settle() : choice;
   if (!TurnClear(in, pursuit.cmd, turn_s, /*unknown_blocks=*/false, &blocking)) {
     // the turn to the carrot is not clear: the path's own direction, nearer, may be (the carrot
     // lies a look-ahead along a bending path); else stop and plan again from here
@@ -332,6 +335,7 @@ GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursui
   // the turn would swing a wheel over ground never observed (a blind spot near the rover, or a
   // map just started after a mode switch): arc instead, the wheels following the front ones over
   // ground the sensors ahead have seen
+  if (reversing) return Settle();
   PurePursuitParams arc = pp;
   arc.rotate_min_angle_rad = 0.0;
   PurePursuitState scratch = pursuit_;
@@ -395,12 +399,25 @@ GridMode::SafeChoice GridMode::Recover(const ModeInput& in, const PurePursuitPar
   // turn on the spot to the path's own direction (the planner set it off in a direction the
   // rover can turn to, and checked the tracks along it), then drive along it
   if (std::abs(error) > 0.02) {
-    if (Rolling(in)) return Settle();
+    // rolling forward: stop first. Reversing (below) goes on until the turn is clear here
+    const bool reversing = in.speed_mps < -params_.motion_check.max_turn_start_speed_mps;
+    if (Rolling(in) && !reversing) return Settle();
     const double rate = std::min(pp.rotate_yaw_rate_radps, 2.0 * std::abs(error));
     const DriveCommand turn{0.0, std::copysign(rate, error), 0.0};
     if (TurnClear(in, turn, std::min(std::abs(error) / rate, 30.0), /*unknown_blocks=*/true)) {
+      if (reversing) return Settle();
       choice.cmd = turn;
       choice.fallback = "face_path";
+      return choice;
+    }
+  }
+  // the path leads away behind the rover and it cannot turn round here: follow it tail first
+  // (the rover came in along it, most often) until a turn to face it is clear
+  if (params_.reverse_along_path && std::abs(error) > 0.5 * std::numbers::pi &&
+      in.speed_mps <= params_.motion_check.max_turn_start_speed_mps) {
+    if (const auto reverse = ReverseAlongPath(in, pp)) {
+      choice.cmd = *reverse;
+      choice.fallback = "reverse";
       return choice;
     }
   }
@@ -429,6 +446,30 @@ GridMode::SafeChoice GridMode::Recover(const ModeInput& in, const PurePursuitPar
   choice.cmd.reset();
   choice.fallback = "replan_drive";
   return choice;
+}
+
+std::optional<DriveCommand> GridMode::ReverseAlongPath(const ModeInput& in,
+                                                       const PurePursuitParams& pp) const {
+  const Eigen::Isometry2d X_turned = in.X_WR * Eigen::Rotation2Dd(std::numbers::pi);
+  PurePursuitParams arc = pp;
+  arc.rotate_min_angle_rad = 0.0;  // arcs only: a turn on the spot is what was refused
+  arc.approach_distance_m = 0.0;
+  const double speed = 0.5 * params_.speed_mps;
+  const double measured = std::max(0.0, -in.speed_mps);
+  PurePursuitState scratch = pursuit_;
+  const PurePursuitOutput step = PurePursuitStep(X_turned, path_, speed, measured, arc, &scratch);
+  if (step.goal_reached || step.cmd.v_mps <= 0.0 ||
+      std::abs(step.heading_error_rad) > 0.5 * std::numbers::pi)
+    return std::nullopt;
+  std::vector<Eigen::Isometry2d> poses =
+      RolloutPursuit(X_turned, path_, speed, measured, arc, pursuit_,
+                     params_.motion_check.horizon_s, params_.motion_check);
+  for (auto& X : poses) X = X * Eigen::Rotation2Dd(std::numbers::pi);
+  if (!PosesClear(*in.local_map, "cost", CheckTracks(), in.X_WR, poses)) return std::nullopt;
+  DriveCommand cmd = step.cmd;
+  cmd.v_mps = -step.cmd.v_mps;
+  cmd.curvature_per_m = -step.cmd.curvature_per_m;  // ω / v with v reversed
+  return cmd;
 }
 
 }  // namespace rover::nav

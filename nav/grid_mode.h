@@ -66,6 +66,9 @@ struct GridModeParams {
   /// it then reports no plan of its own there (the mode manager escalates, or the run stops)
   /// instead of backing and returning for ever, 1..100.
   int max_backups_here{3};
+  /// With check_drive: a path that leads away behind the rover where the turn to face it is
+  /// refused is followed tail first (Recover, "reverse") before backing away straight.
+  bool reverse_along_path{true};
   /// When no path leaves the start, plan once more with the cells this close to it judged on
   /// the bare wheels (PlanInputs::start_track_escape_m): a rover that stopped within the
   /// planner's margin of a rock is otherwise walled in where it stands. 0..5 m; 0 = off.
@@ -90,6 +93,7 @@ struct GridModeParams {
     a->Visit("constrain_start_turns", &constrain_start_turns);
     a->Visit("motion_check", &motion_check);
     a->Visit("max_backups_here", &max_backups_here);
+    a->Visit("reverse_along_path", &reverse_along_path);
     a->Visit("start_track_escape_m", &start_track_escape_m);
   }
   void Validate() const;  ///< names nested fields ("astar.cost_weight")
@@ -161,9 +165,17 @@ class GridMode final : public NavigationMode {
                        const PurePursuitParams& pp);
   /// When pure pursuit's command is refused: straight on at speed_mps if the path runs near the
   /// heading and that is clear ("straight"), else a turn on the spot to the path's direction if
-  /// clear ("face_path", after "settle" while rolling), else nullopt ("replan_drive").
+  /// clear ("face_path", after "settle" while rolling), else, for a path behind the rover,
+  /// reversing along it ("reverse", ReverseAlongPath), else backing away ("back_up", at most
+  /// max_backups_here times in one place, then "stuck"), else nullopt ("replan_drive").
   SafeChoice Recover(const ModeInput& in, const PurePursuitParams& pp, double speed_mps,
                      const Eigen::Vector2d& blocking);
+  /// Pure pursuit of the path tail first, for a path that leads away behind the rover where the
+  /// turn to face it is refused: the pursuit of a rover turned round (yaw + π), sent as (−v, ω),
+  /// at half the mode's speed, rolled out and its tracks checked at the real headings. nullopt
+  /// when the carrot is not behind the rover or the rollout is not clear.
+  std::optional<DriveCommand> ReverseAlongPath(const ModeInput& in,
+                                               const PurePursuitParams& pp) const;
   ReplanReason Trigger(const ModeInput& in, const PathState& state) const;
 
   Mode mode_;

@@ -5,6 +5,7 @@
 #include <functional>
 #include <random>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "nav/efficient_mode.h"
@@ -71,6 +72,7 @@ struct Run {
   std::vector<ModeEvent> events;
   std::vector<Mode> modes;  // per tick
   std::vector<double> speeds;
+  std::vector<std::string> fallbacks;  // the motion check's, per tick
   bool stopped{false};
   Eigen::Vector2d final_W{0, 0};
 };
@@ -125,6 +127,7 @@ Run Drive(Navigator* nav, World* w, Eigen::Isometry2d X, const Eigen::Vector2d& 
 
     run.modes.push_back(out.mode);
     run.speeds.push_back(out.cmd.v_mps);
+    run.fallbacks.push_back(out.mode_output.motion_fallback);
     if (out.stopped) {
       run.stopped = true;
       break;
@@ -328,4 +331,52 @@ TEST_CASE("Mode params validate with the full field path") {
   p.efficient.pursuit.min_lookahead_m = 0;
   CHECK_THROWS_WITH_AS(Navigator{p}, doctest::Contains("efficient.pursuit.min_lookahead_m"),
                        std::invalid_argument);
+}
+
+// the default rover (3.3 m long, 2.8 m track) facing a row of rocks, with rows beside its
+// wheels: a turn on the spot swings a corner wheel onto one, and the waypoint lies behind it
+Run DriveOutOfPocket(bool reverse_along_path, int* on_rock) {
+  World w(160, 0.25);
+  // rocks a wheel must not touch (the tracks straddle them): a row ahead, rows beside
+  for (double y = 17.0; y <= 23.0; y += 0.25) w.Rock({23.3, y}, 0.2, 90.0f);
+  for (double x = 17.2; x <= 23.3; x += 0.25)
+    for (const double y : {17.8, 22.2}) w.Rock({x, y}, 0.2, 90.0f);
+  NavParams p;
+  p.manager.initial_mode = Mode::kSafe;
+  p.map_server.waypoint_reached_m = 0.5;
+  ApplyRoverLimits({.half_width_m = 1.6,
+                    .min_turn_radius_m = 0.0,
+                    .max_yaw_rate_radps = 0.6,
+                    .track_m = 2.8,
+                    .wheel_width_m = 0.4,
+                    .length_m = 3.3},
+                   &p);
+  p.safe.astar.straddle.obstacle_cost = 90.0;
+  p.map_server.safe_straddle_cost = 90.0;
+  p.safe.reverse_along_path = reverse_along_path;
+  StraddleParams bare = p.safe.astar.straddle;
+  bare.margin_m = 0.0;
+  Navigator nav(p);
+  *on_rock = 0;
+  return Drive(&nav, &w, MakePose2(20.0, 20.0, 0.0), {6.0, 20.0}, 200.0, {},
+               [&](const Eigen::Isometry2d& X) {
+                 *on_rock += !TracksClearAt(w.truth, "cost", bare, X);
+               });
+}
+
+TEST_CASE("Boxed in with no room to turn, the rover follows a path behind it tail first") {
+  int on_rock = 0, on_rock_backing = 0;
+  const Run run = DriveOutOfPocket(true, &on_rock);
+  const Run backing = DriveOutOfPocket(false, &on_rock_backing);
+  MESSAGE("tail first: " << run.time_s << " s; backing away and replanning: " << backing.time_s
+                         << " s");
+  CHECK(run.reached);
+  CHECK(on_rock == 0);
+  CHECK(std::count(run.fallbacks.begin(), run.fallbacks.end(), "reverse") > 10);
+  // backing away straight 0.45 m at a time, stopping to plan again after each, gets out too,
+  // more slowly
+  CHECK(backing.reached);
+  CHECK(on_rock_backing == 0);
+  CHECK(std::count(backing.fallbacks.begin(), backing.fallbacks.end(), "reverse") == 0);
+  CHECK(run.time_s < backing.time_s);
 }
