@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <thread>
 
 #include "nav/demand.h"
 #include "nav/validate.h"
@@ -78,6 +79,7 @@ void ObstacleMapParams::Validate() const {
   nav::CheckRange("clear_band_m", clear_band_m, 0.0, 5.0);
   nav::CheckRange("height_span_m", height_span_m, 0.1, 1000.0);
   nav::CheckRange("keep_radius_m", keep_radius_m, 0.5 * size_m, 1e5);
+  nav::CheckRange("threads", threads, 1, 16);
 }
 
 int ObstacleMapParams::cells() const {
@@ -127,67 +129,75 @@ void ExtractObstacles(const std::vector<float>& surface_m, const std::vector<flo
     }
   }
 
-  // 2. robust local ground plane per observed cell, in cell units about the cell
+  // 2. robust local ground plane per observed cell, in cell units about the cell; 3. the rise
+  // and sink of its fine columns against it. Cells are independent: rows are shared out
   const int radius = std::max(1, static_cast<int>(std::lround(0.5 * params.ground_window_m / res)));
-  std::vector<Sample> samples;
-  std::vector<char> use;
-  std::vector<double> abs_residual;
-  for (int cy = 0; cy < ny; ++cy) {
-    for (int cx = 0; cx < nx; ++cx) {
-      const int index = cy * nx + cx;
-      if (std::isnan(median[index])) continue;
-      samples.clear();
-      for (int jy = std::max(0, cy - radius); jy <= std::min(ny - 1, cy + radius); ++jy)
-        for (int jx = std::max(0, cx - radius); jx <= std::min(nx - 1, cx + radius); ++jx)
-          if (const float z = median[jy * nx + jx]; !std::isnan(z))
-            samples.push_back({double(jx - cx), double(jy - cy), z});
-      use.assign(samples.size(), 1);
-      Eigen::Vector3d abc;
-      if (!FitPlane(samples, use, &abc)) continue;
-      for (int iteration = 0; iteration < 3; ++iteration) {
-        abs_residual.clear();
-        for (const auto& s : samples)
-          abs_residual.push_back(std::abs(s.z - abc.dot(Eigen::Vector3d(1, s.x, s.y))));
-        std::vector<double> sorted = abs_residual;
-        const double band = std::max(2.5 * 1.4826 * Median(&sorted), params.ground_inlier_min_m);
-        for (std::size_t k = 0; k < samples.size(); ++k) use[k] = abs_residual[k] <= band;
-        Eigen::Vector3d refit;
-        if (!FitPlane(samples, use, &refit)) break;
-        abc = refit;
-      }
-
-      // 3. rise and sink of the fine columns against the plane
-      const double slope_x = abc[1] / res, slope_y = abc[2] / res;  // dz per metre
-      double max_rise = -std::numeric_limits<double>::infinity();
-      double max_sink = -std::numeric_limits<double>::infinity();
-      int step_columns = 0, lethal_columns = 0;
-      for (int fy = cy * fine; fy < (cy + 1) * fine; ++fy) {
-        for (int fx = cx * fine; fx < (cx + 1) * fine; ++fx) {
-          const float z = surface_m[fy * fx_size + fx];
-          const float z_bottom = bottom_m[fy * fx_size + fx];
-          if (!std::isfinite(z)) continue;
-          // offset of the fine column centre from the output cell centre, metres
-          const double dx = ((fx - cx * fine) + 0.5) * res / fine - 0.5 * res;
-          const double dy = ((fy - cy * fine) + 0.5) * res / fine - 0.5 * res;
-          const double plane = abc[0] + slope_x * dx + slope_y * dy;
-          const double r = z - plane;
-          const double d = std::isfinite(z_bottom) ? plane - z_bottom : -r;
-          max_rise = std::max(max_rise, r);
-          max_sink = std::max(max_sink, d);
-          const bool lethal = r > params.body_clearance_m || d > params.hazard_depth_m;
-          lethal_columns += lethal;
-          step_columns += lethal || r > params.hazard_height_m;
+  const auto rows = [&](int cy_begin, int cy_end) {
+    std::vector<Sample> samples;
+    std::vector<char> use;
+    std::vector<double> abs_residual, sorted;
+    for (int cy = cy_begin; cy < cy_end; ++cy) {
+      for (int cx = 0; cx < nx; ++cx) {
+        const int index = cy * nx + cx;
+        if (std::isnan(median[index])) continue;
+        samples.clear();
+        for (int jy = std::max(0, cy - radius); jy <= std::min(ny - 1, cy + radius); ++jy)
+          for (int jx = std::max(0, cx - radius); jx <= std::min(nx - 1, cx + radius); ++jx)
+            if (const float z = median[jy * nx + jx]; !std::isnan(z))
+              samples.push_back({double(jx - cx), double(jy - cy), z});
+        use.assign(samples.size(), 1);
+        Eigen::Vector3d abc;
+        if (!FitPlane(samples, use, &abc)) continue;
+        for (int iteration = 0; iteration < 3; ++iteration) {
+          abs_residual.clear();
+          for (const auto& s : samples)
+            abs_residual.push_back(std::abs(s.z - abc.dot(Eigen::Vector3d(1, s.x, s.y))));
+          sorted = abs_residual;
+          const double band =
+              std::max(2.5 * 1.4826 * Median(&sorted), params.ground_inlier_min_m);
+          for (std::size_t k = 0; k < samples.size(); ++k) use[k] = abs_residual[k] <= band;
+          Eigen::Vector3d refit;
+          if (!FitPlane(samples, use, &refit)) break;
+          abc = refit;
         }
+
+        const double slope_x = abc[1] / res, slope_y = abc[2] / res;  // dz per metre
+        double max_rise = -std::numeric_limits<double>::infinity();
+        double max_sink = -std::numeric_limits<double>::infinity();
+        int step_columns = 0, lethal_columns = 0;
+        for (int fy = cy * fine; fy < (cy + 1) * fine; ++fy) {
+          for (int fx = cx * fine; fx < (cx + 1) * fine; ++fx) {
+            const float z = surface_m[fy * fx_size + fx];
+            const float z_bottom = bottom_m[fy * fx_size + fx];
+            if (!std::isfinite(z)) continue;
+            // offset of the fine column centre from the output cell centre, metres
+            const double dx = ((fx - cx * fine) + 0.5) * res / fine - 0.5 * res;
+            const double dy = ((fy - cy * fine) + 0.5) * res / fine - 0.5 * res;
+            const double plane = abc[0] + slope_x * dx + slope_y * dy;
+            const double r = z - plane;
+            const double d = std::isfinite(z_bottom) ? plane - z_bottom : -r;
+            max_rise = std::max(max_rise, r);
+            max_sink = std::max(max_sink, d);
+            const bool lethal = r > params.body_clearance_m || d > params.hazard_depth_m;
+            lethal_columns += lethal;
+            step_columns += lethal || r > params.hazard_height_m;
+          }
+        }
+        ground[index] = static_cast<float>(abc[0]);
+        rise[index] = static_cast<float>(std::max(0.0, max_rise));
+        sink[index] = static_cast<float>(std::max(0.0, max_sink));
+        occupancy[index] = lethal_columns >= params.min_hazard_columns ? nav::kLethalCost
+                           : step_columns >= params.min_hazard_columns
+                               ? static_cast<float>(params.step_occupancy)
+                               : nav::kFreeCost;
       }
-      ground[index] = static_cast<float>(abc[0]);
-      rise[index] = static_cast<float>(std::max(0.0, max_rise));
-      sink[index] = static_cast<float>(std::max(0.0, max_sink));
-      occupancy[index] = lethal_columns >= params.min_hazard_columns ? nav::kLethalCost
-                         : step_columns >= params.min_hazard_columns
-                             ? static_cast<float>(params.step_occupancy)
-                             : nav::kFreeCost;
     }
-  }
+  };
+  const int threads = std::clamp(params.threads, 1, std::max(1, ny));
+  std::vector<std::thread> pool;
+  for (int k = 1; k < threads; ++k) pool.emplace_back(rows, k * ny / threads, (k + 1) * ny / threads);
+  rows(0, ny / threads);
+  for (auto& t : pool) t.join();
 }
 
 }  // namespace rover::perception

@@ -52,6 +52,8 @@ struct ObstacleMapParams {
   double height_span_m{15.0};        ///< voxels farther than this above/below the rover are
                                      ///< ignored by the extraction, m
   double keep_radius_m{40.0};        ///< voxels farther than this from the rover are pruned, m
+  int threads{2};                    ///< threads sharing the ground fits' rows, 1..16 (the result
+                                     ///< does not depend on it)
 
   template <class A>
   void Serialize(A* a) {
@@ -70,6 +72,7 @@ struct ObstacleMapParams {
     a->Visit("clear_band_m", &clear_band_m);
     a->Visit("height_span_m", &height_span_m);
     a->Visit("keep_radius_m", &keep_radius_m);
+    a->Visit("threads", &threads);
   }
   void Validate() const;      ///< throws std::invalid_argument naming the field
   int cells() const;          ///< output cells per side

@@ -127,6 +127,31 @@ TEST_CASE(
   CHECK(Extracted(terrain, params).at("occupancy", *grid.CellOf({3.25, 2.25})) == 90.0f);
 }
 
+TEST_CASE("The obstacle grid does not depend on how many threads share its rows") {
+  SyntheticTerrain terrain;
+  terrain.gx = 0.15;
+  terrain.gy = -0.05;
+  terrain.rocks = {{{3.0, 2.0}, 0.4, 0.4}, {{-4.0, -3.0}, 0.6, 0.7}, {{6.0, -5.0}, 0.4, 0.15}};
+  ObstacleMapParams params;
+  params.threads = 1;
+  const nav::GridMap one = Extracted(terrain, params);
+  for (const int threads : {2, 3, 16}) {
+    params.threads = threads;
+    const nav::GridMap many = Extracted(terrain, params);
+    CAPTURE(threads);
+    for (const char* layer : {"occupancy", "ground_m", "rise_m", "sink_m"}) {
+      const auto& a = one.layer(layer);
+      const auto& b = many.layer(layer);
+      REQUIRE(a.size() == b.size());
+      int differ = 0;
+      for (std::size_t i = 0; i < a.size(); ++i)
+        differ += !(a[i] == b[i] || (std::isnan(a[i]) && std::isnan(b[i])));
+      CHECK(differ == 0);
+    }
+  }
+  CHECK(Count(one, nav::kFreeCost) < one.num_cells());  // there is something to get wrong
+}
+
 TEST_CASE("A pit deeper than the hazard depth is occupied, a shallow one is free") {
   SyntheticTerrain terrain;
   terrain.pits = {{{4.0, 0.0}, 0.6, 0.5}, {{-4.0, 0.0}, 0.6, 0.1}};
