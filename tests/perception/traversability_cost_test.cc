@@ -121,8 +121,9 @@ TEST_CASE("Unknown cells stay -1 and known cells get a cost in [0, 100]") {
   // an empty map is all unknown
   nav::GridMap empty(Eigen::Vector2d::Zero(), 0.1, 10, 10);
   empty.AddLayer("elevation_m");
-  for (float c : ComputeTraversabilityCost(empty, Params()).layer("cost"))
-    CHECK(c == nav::kUnknownCost);
+  // (the map held by name: a range-for over a layer of the temporary would read freed memory)
+  const nav::GridMap empty_cost = ComputeTraversabilityCost(empty, Params());
+  for (float c : empty_cost.layer("cost")) CHECK(c == nav::kUnknownCost);
 }
 
 TEST_CASE("TraversabilityCost is lethal exactly past each limit and at most 98 inside them") {
