@@ -80,6 +80,7 @@ void ObstacleMapParams::Validate() const {
   nav::CheckRange("height_span_m", height_span_m, 0.1, 1000.0);
   nav::CheckRange("keep_radius_m", keep_radius_m, 0.5 * size_m, 1e5);
   nav::CheckRange("threads", threads, 1, 16);
+  nav::CheckRange("flank_height_m", flank_height_m, 0.0, hazard_height_m);
 }
 
 int ObstacleMapParams::cells() const {
@@ -198,6 +199,22 @@ void ExtractObstacles(const std::vector<float>& surface_m, const std::vector<flo
   for (int k = 1; k < threads; ++k) pool.emplace_back(rows, k * ny / threads, (k + 1) * ny / threads);
   rows(0, ny / threads);
   for (auto& t : pool) t.join();
+
+  // 4. a rock's flanks: raised ground beside a cell a wheel must not touch is the same rock, and
+  // a wheel rolling onto any part of a rock taller than it can climb is a hazard
+  if (params.flank_height_m > 0.0) {
+    const std::vector<float> first = occupancy;
+    for (int cy = 0; cy < ny; ++cy)
+      for (int cx = 0; cx < nx; ++cx) {
+        const int index = cy * nx + cx;
+        if (first[index] != nav::kFreeCost || !(rise[index] > params.flank_height_m)) continue;
+        bool beside = false;
+        for (int jy = std::max(0, cy - 1); jy <= std::min(ny - 1, cy + 1) && !beside; ++jy)
+          for (int jx = std::max(0, cx - 1); jx <= std::min(nx - 1, cx + 1) && !beside; ++jx)
+            beside = first[jy * nx + jx] > nav::kFreeCost;
+        if (beside) occupancy[index] = static_cast<float>(params.step_occupancy);
+      }
+  }
 }
 
 }  // namespace rover::perception

@@ -52,6 +52,11 @@ struct ObstacleMapParams {
   double height_span_m{15.0};        ///< voxels farther than this above/below the rover are
                                      ///< ignored by the extraction, m
   double keep_radius_m{40.0};        ///< voxels farther than this from the rover are pruned, m
+  /// A free cell that rises more than this and touches an occupied one is the same rock's flank:
+  /// it is marked step_occupancy (a wheel rolling onto any part of a rock it cannot climb is a
+  /// hazard), [0, hazard_height_m] m; 0 = off. 0.15 m, half the rover's 0.33 m step: lower, a
+  /// low rock beside a tall one would be taken for its flank.
+  double flank_height_m{0.15};
   int threads{2};                    ///< threads sharing the ground fits' rows, 1..16 (the result
                                      ///< does not depend on it)
 
@@ -72,6 +77,7 @@ struct ObstacleMapParams {
     a->Visit("clear_band_m", &clear_band_m);
     a->Visit("height_span_m", &height_span_m);
     a->Visit("keep_radius_m", &keep_radius_m);
+    a->Visit("flank_height_m", &flank_height_m);
     a->Visit("threads", &threads);
   }
   void Validate() const;      ///< throws std::invalid_argument naming the field

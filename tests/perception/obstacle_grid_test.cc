@@ -152,6 +152,39 @@ TEST_CASE("The obstacle grid does not depend on how many threads share its rows"
   CHECK(Count(one, nav::kFreeCost) < one.num_cells());  // there is something to get wrong
 }
 
+TEST_CASE("A tall rock's raised flanks are marked with it; a low rock alone stays free") {
+  // a 0.4 m dome 1.2 m across: its top rises past the 0.25 m hazard height, its flanks do not
+  SyntheticTerrain terrain;
+  terrain.rocks = {{{3.1, 2.1}, 1.2, 0.4}, {{-5.0, -4.0}, 0.8, 0.2}};
+  ObstacleMapParams params;
+  params.flank_height_m = 0.0;
+  const nav::GridMap tops = Extracted(terrain, params);
+  params.flank_height_m = 0.15;
+  const nav::GridMap flanks = Extracted(terrain, params);
+  int tops_marked = 0, flanks_marked = 0, flank_cells = 0;
+  for (int i = 0; i < tops.num_cells(); ++i) {
+    const bool top = tops.layer("occupancy")[i] > nav::kFreeCost;
+    const bool flank = flanks.layer("occupancy")[i] > nav::kFreeCost;
+    tops_marked += top;
+    flanks_marked += flank;
+    CHECK((!top || flank));  // the tops stay marked
+    if (flank && !top) {
+      ++flank_cells;
+      const double rise = flanks.layer("rise_m")[i];
+      CHECK(rise > 0.15);
+      CHECK(rise <= 0.25 + 1e-6);
+      // on the tall rock, not the low one
+      CHECK((flanks.CenterOf(flanks.CellOfIndex(i)) - Eigen::Vector2d(3.1, 2.1)).norm() < 1.2 + 0.36);
+    }
+  }
+  CHECK(tops_marked >= 1);
+  CHECK(flank_cells >= 2);
+  CHECK(flanks_marked == tops_marked + flank_cells);
+  // the low rock (0.2 m) rises past the flank height, but nothing beside it is occupied
+  CHECK(flanks.at("occupancy", *flanks.CellOf({-5.0, -4.0})) == nav::kFreeCost);
+  CHECK(flanks.at("rise_m", *flanks.CellOf({-5.0, -4.0})) > 0.15);
+}
+
 TEST_CASE("A pit deeper than the hazard depth is occupied, a shallow one is free") {
   SyntheticTerrain terrain;
   terrain.pits = {{{4.0, 0.0}, 0.6, 0.5}, {{-4.0, 0.0}, 0.6, 0.1}};
