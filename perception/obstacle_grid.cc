@@ -156,7 +156,14 @@ void ExtractObstacles(const std::vector<float>& surface_m, const std::vector<flo
           sorted = abs_residual;
           const double band =
               std::max(2.5 * 1.4826 * Median(&sorted), params.ground_inlier_min_m);
-          for (std::size_t k = 0; k < samples.size(); ++k) use[k] = abs_residual[k] <= band;
+          bool changed = false;
+          for (std::size_t k = 0; k < samples.size(); ++k) {
+            const char inlier = abs_residual[k] <= band;
+            changed |= inlier != use[k];
+            use[k] = inlier;
+          }
+          // the same inliers give the same plane, and so every later iteration too
+          if (!changed) break;
           Eigen::Vector3d refit;
           if (!FitPlane(samples, use, &refit)) break;
           abc = refit;
