@@ -1,13 +1,16 @@
 #pragma once
 /// ConvexPolytope: a rock's hull as vertices, edges and face triangles (exact, no margin), for
 /// the wheels' swept-sphere contact in sim::World. Built once per rock from its hull points by
-/// btConvexHullComputer (exact integer arithmetic; coplanar points make one face, fanned into
-/// triangles), with the face planes of sim/hull_planes.h for a quick rejection.
+/// btConvexHullComputer (its faces fanned into triangles; a face that rounding left not quite
+/// planar may come split, which changes nothing), its vertices snapped back to the input points
+/// (the computer returns them rounded by up to ~5e-5 m), with the face planes of
+/// sim/hull_planes.h for a quick rejection.
 ///
 /// Sweep() gives a SphereSweep the polytope's features (each edge and vertex once): the first
-/// contact is then the exact one of the sphere with the solid's surface, a few times cheaper than
-/// a GJK conservative-advancement cast (Bullet's btContinuousConvexCollision), which also
-/// rounds the hull's edges by its collision margin.
+/// contact is then the exact one of the sphere with the solid's surface. It replaced a GJK
+/// conservative-advancement cast (Bullet's btContinuousConvexCollision, which also rounds the
+/// hull's edges by its collision margin) that took 63 % of the physics in the closed loop; the
+/// physics there then ran 2.6× faster (`rover bench loop`).
 #include <Eigen/Core>
 #include <array>
 #include <vector>

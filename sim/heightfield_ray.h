@@ -12,7 +12,7 @@
 /// way and skips a quad whose four heights the segment misses. The first quad that is hit holds
 /// the nearest hit, since quads are crossed in order. A sensor ray from a mast looks down on
 /// ground that lies far below it for most of its length, so it passes most blocks in one test:
-/// this is why it is several times faster than a quantized BVH (see `rover bench sim`).
+/// this is why it is 2–2.6× faster than the tiles' quantized BVHs (`rover bench sim`, depth and lidar).
 #include <Eigen/Core>
 #include <vector>
 

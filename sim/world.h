@@ -24,8 +24,9 @@
 ///    (no internal-edge correction is needed; the chassis' own, rare, terrain contacts take
 ///    Bullet's normals as they come). Rocks near the sweep (rock bins + bounding spheres) are
 ///    swept against their exact hulls' faces, edges and vertices the same way
-///    (sim/convex_polytope.h), ~5× cheaper than Bullet's btContinuousConvexCollision (GJK
-///    conservative advancement, which also rounds the hull's edges by its margin);
+///    (sim/convex_polytope.h) instead of Bullet's btContinuousConvexCollision (GJK
+///    conservative advancement, which also rounds the hull's edges by its margin; 63 % of the
+///    closed loop's physics before);
 ///  - the dynamics world holds the chassis, the terrain tiles and only the rocks within reach
 ///    of the chassis (refreshed whenever it has moved 0.5 m; 1 m of slack), since Bullet walks
 ///    every object each step (AABBs, islands); the ray casters' worlds hold every rock.
