@@ -154,8 +154,7 @@ void ExtractObstacles(const std::vector<float>& surface_m, const std::vector<flo
           for (const auto& s : samples)
             abs_residual.push_back(std::abs(s.z - abc.dot(Eigen::Vector3d(1, s.x, s.y))));
           sorted = abs_residual;
-          const double band =
-              std::max(2.5 * 1.4826 * Median(&sorted), params.ground_inlier_min_m);
+          const double band = std::max(2.5 * 1.4826 * Median(&sorted), params.ground_inlier_min_m);
           bool changed = false;
           for (std::size_t k = 0; k < samples.size(); ++k) {
             const char inlier = abs_residual[k] <= band;
@@ -203,7 +202,8 @@ void ExtractObstacles(const std::vector<float>& surface_m, const std::vector<flo
   };
   const int threads = std::clamp(params.threads, 1, std::max(1, ny));
   std::vector<std::thread> pool;
-  for (int k = 1; k < threads; ++k) pool.emplace_back(rows, k * ny / threads, (k + 1) * ny / threads);
+  for (int k = 1; k < threads; ++k)
+    pool.emplace_back(rows, k * ny / threads, (k + 1) * ny / threads);
   rows(0, ny / threads);
   for (auto& t : pool) t.join();
 

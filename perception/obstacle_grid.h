@@ -57,8 +57,8 @@ struct ObstacleMapParams {
   /// hazard), [0, hazard_height_m] m; 0 = off. 0.15 m, half the rover's 0.33 m step: lower, a
   /// low rock beside a tall one would be taken for its flank.
   double flank_height_m{0.15};
-  int threads{2};                    ///< threads sharing the ground fits' rows, 1..16 (the result
-                                     ///< does not depend on it)
+  /// Threads sharing the ground fits' rows, 1..16 (the result does not depend on it).
+  int threads{2};
 
   template <class A>
   void Serialize(A* a) {

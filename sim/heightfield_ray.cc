@@ -57,8 +57,8 @@ double UpperFaceHit(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Ei
 
 }  // namespace
 
-HeightfieldRay::HeightfieldRay(std::vector<double> xs, std::vector<double> ys,
-                               std::vector<float> z, int block)
+HeightfieldRay::HeightfieldRay(std::vector<double> xs, std::vector<double> ys, std::vector<float> z,
+                               int block)
     : xs_(std::move(xs)), ys_(std::move(ys)), z_(std::move(z)), block_(block) {
   nx_ = static_cast<int>(xs_.size());
   ny_ = static_cast<int>(ys_.size());
@@ -121,8 +121,10 @@ double HeightfieldRay::Cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
   const int step_x = d.x() > 0 ? 1 : -1, step_y = d.y() > 0 ? 1 : -1;
   double t = t_lo;
   for (;;) {
-    const double ex = ExitAlong(o.x(), d.x(), xs_[bi * block_], xs_[std::min((bi + 1) * block_, qx)]);
-    const double ey = ExitAlong(o.y(), d.y(), ys_[bj * block_], ys_[std::min((bj + 1) * block_, qy)]);
+    const double ex =
+        ExitAlong(o.x(), d.x(), xs_[bi * block_], xs_[std::min((bi + 1) * block_, qx)]);
+    const double ey =
+        ExitAlong(o.y(), d.y(), ys_[bj * block_], ys_[std::min((bj + 1) * block_, qy)]);
     const double t_exit = std::min({ex, ey, t_hi});
     const double za = o.z() + t * d.z(), zb = o.z() + t_exit * d.z();
     const std::size_t b = static_cast<std::size_t>(bj) * bnx_ + bi;
@@ -140,8 +142,8 @@ double HeightfieldRay::Cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
   }
 }
 
-double HeightfieldRay::WalkBlock(const Eigen::Vector3d& o, const Eigen::Vector3d& d, int bi,
-                                 int bj, double t0, double t1) const {
+double HeightfieldRay::WalkBlock(const Eigen::Vector3d& o, const Eigen::Vector3d& d, int bi, int bj,
+                                 double t0, double t1) const {
   const int i_lo = bi * block_, i_hi = std::min((bi + 1) * block_, nx_ - 1) - 1;
   const int j_lo = bj * block_, j_hi = std::min((bj + 1) * block_, ny_ - 1) - 1;
   int i = std::clamp(StepOf(xs_, res_x_, o.x() + t0 * d.x()), i_lo, i_hi);

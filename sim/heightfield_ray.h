@@ -12,7 +12,8 @@
 /// way and skips a quad whose four heights the segment misses. The first quad that is hit holds
 /// the nearest hit, since quads are crossed in order. A sensor ray from a mast looks down on
 /// ground that lies far below it for most of its length, so it passes most blocks in one test:
-/// this is why it is 2–2.6× faster than the tiles' quantized BVHs (`rover bench sim`, depth and lidar).
+/// this is why it is 2–2.6× faster than the tiles' quantized BVHs (`rover bench sim`, depth and
+/// lidar).
 #include <Eigen/Core>
 #include <vector>
 
@@ -43,9 +44,9 @@ class HeightfieldRay {
   std::vector<float> z_;
   int nx_, ny_;  // vertices per axis
   int block_;
-  int bnx_, bny_;                      // blocks per axis
-  std::vector<float> bmin_, bmax_;     // height range per block (of its vertices)
-  double res_x_, res_y_;               // the lattice's regular step (the last may be shorter)
+  int bnx_, bny_;                   // blocks per axis
+  std::vector<float> bmin_, bmax_;  // height range per block (of its vertices)
+  double res_x_, res_y_;            // the lattice's regular step (the last may be shorter)
 };
 
 }  // namespace rover::sim

@@ -358,10 +358,9 @@ Run DriveOutOfPocket(bool reverse_along_path, int* on_rock) {
   bare.margin_m = 0.0;
   Navigator nav(p);
   *on_rock = 0;
-  return Drive(&nav, &w, MakePose2(20.0, 20.0, 0.0), {6.0, 20.0}, 200.0, {},
-               [&](const Eigen::Isometry2d& X) {
-                 *on_rock += !TracksClearAt(w.truth, "cost", bare, X);
-               });
+  return Drive(
+      &nav, &w, MakePose2(20.0, 20.0, 0.0), {6.0, 20.0}, 200.0, {},
+      [&](const Eigen::Isometry2d& X) { *on_rock += !TracksClearAt(w.truth, "cost", bare, X); });
 }
 
 TEST_CASE("Boxed in with no room to turn, the rover follows a path behind it tail first") {

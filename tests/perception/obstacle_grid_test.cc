@@ -174,7 +174,8 @@ TEST_CASE("A tall rock's raised flanks are marked with it; a low rock alone stay
       CHECK(rise > 0.15);
       CHECK(rise <= 0.25 + 1e-6);
       // on the tall rock, not the low one
-      CHECK((flanks.CenterOf(flanks.CellOfIndex(i)) - Eigen::Vector2d(3.1, 2.1)).norm() < 1.2 + 0.36);
+      CHECK((flanks.CenterOf(flanks.CellOfIndex(i)) - Eigen::Vector2d(3.1, 2.1)).norm() <
+            1.2 + 0.36);
     }
   }
   CHECK(tops_marked >= 1);

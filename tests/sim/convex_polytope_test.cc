@@ -47,7 +47,8 @@ double FirstTouch(const Dist& dist, const Eigen::Vector3d& from, const Eigen::Ve
   return -1.0;
 }
 
-TEST_CASE("A sphere swept past a rotated box touches it where the box's distance equals the radius") {
+TEST_CASE(
+    "A sphere swept past a rotated box touches it where the box's distance equals the radius") {
   std::mt19937_64 gen(5);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   int hits = 0, misses = 0, disagree = 0;
@@ -69,8 +70,8 @@ TEST_CASE("A sphere swept past a rotated box touches it where the box's distance
     if (box.Distance(from) <= r) continue;
     SphereSweep sweep(from, to, r);
     poly.Sweep(&sweep, from, to, r);
-    const double want = FirstTouch([&](const Eigen::Vector3d& p) { return box.Distance(p); },
-                                   from, to, r);
+    const double want =
+        FirstTouch([&](const Eigen::Vector3d& p) { return box.Distance(p); }, from, to, r);
     (want >= 0 ? hits : misses)++;
     if ((want >= 0) != sweep.hit()) {
       ++disagree;
@@ -106,10 +107,11 @@ TEST_CASE("The plane rejection of a polytope sweep never changes its result") {
     // so every edge is once in the list: 2 E = 3 T (each fan triangle has 3 sides, internal
     // diagonals counted twice, hull edges once per face pair)
     CHECK(static_cast<int>(poly.vertices.size()) - static_cast<int>(poly.edges.size()) +
-              static_cast<int>(poly.triangles.size()) - (static_cast<int>(poly.triangles.size()) -
-                                                         static_cast<int>(poly.planes.size())) ==
+              static_cast<int>(poly.triangles.size()) -
+              (static_cast<int>(poly.triangles.size()) - static_cast<int>(poly.planes.size())) ==
           2);
-    const Eigen::Vector3d from(2.0 * u(gen), 2.0 * u(gen), 1.5), to(2.0 * u(gen), 2.0 * u(gen), -1.0);
+    const Eigen::Vector3d from(2.0 * u(gen), 2.0 * u(gen), 1.5),
+        to(2.0 * u(gen), 2.0 * u(gen), -1.0);
     SphereSweep fast(from, to, 0.3), all(from, to, 0.3);
     poly.Sweep(&fast, from, to, 0.3);
     for (const auto& t : poly.triangles)

@@ -58,9 +58,8 @@ double BruteForce(const Lattice& l, const Eigen::Vector3d& o, const Eigen::Vecto
 
 TEST_CASE("A ray meets a tilted plane lattice at the analytic distance") {
   // z = 0.2 x − 0.1 y + 1: every triangle lies on it
-  const Lattice l = MakeLattice(41, 31, 0.25, 0.1, [](double x, double y) {
-    return 0.2 * x - 0.1 * y + 1.0;
-  });
+  const Lattice l =
+      MakeLattice(41, 31, 0.25, 0.1, [](double x, double y) { return 0.2 * x - 0.1 * y + 1.0; });
   const HeightfieldRay ray(l.xs, l.ys, l.z, 4);
   const Eigen::Vector3d n(-0.2, 0.1, 1.0);  // plane: n · p = 1
   std::mt19937_64 gen(3);
