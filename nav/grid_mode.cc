@@ -272,6 +272,10 @@ bool GridMode::Rolling(const ModeInput& in) const {
   return std::abs(in.speed_mps) > params_.motion_check.max_turn_start_speed_mps;
 }
 
+bool GridMode::Reversing(const ModeInput& in) const {
+  return in.speed_mps < -params_.motion_check.max_turn_start_speed_mps;
+}
+
 GridMode::SafeChoice GridMode::Settle() {
   SafeChoice choice;
   choice.cmd = DriveCommand{};
@@ -307,7 +311,7 @@ GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursui
   // a turn on the spot starts from standstill: a rover still rolling would skid on past the
   // place the turn was checked at
   // (reversing along the path goes on until the turn is clear: see Recover)
-  const bool reversing = in.speed_mps < -params_.motion_check.max_turn_start_speed_mps;
+  const bool reversing = Reversing(in);
   if (Rolling(in) && !reversing) return Settle();
   // the whole turn to the carrot's bearing must be clear (a turn stopped half-way leaves the
   // rover no better placed); else stop and plan again from here, where the planner knows which
@@ -400,7 +404,7 @@ GridMode::SafeChoice GridMode::Recover(const ModeInput& in, const PurePursuitPar
   // rover can turn to, and checked the tracks along it), then drive along it
   if (std::abs(error) > 0.02) {
     // rolling forward: stop first. Reversing (below) goes on until the turn is clear here
-    const bool reversing = in.speed_mps < -params_.motion_check.max_turn_start_speed_mps;
+    const bool reversing = Reversing(in);
     if (Rolling(in) && !reversing) return Settle();
     const double rate = std::min(pp.rotate_yaw_rate_radps, 2.0 * std::abs(error));
     const DriveCommand turn{0.0, std::copysign(rate, error), 0.0};

@@ -152,6 +152,8 @@ class GridMode final : public NavigationMode {
                          const PurePursuitParams& pp);
   /// True when the rover still rolls faster than a turn on the spot may start from.
   bool Rolling(const ModeInput& in) const;
+  /// True when the rover rolls backward so fast (ReverseAlongPath).
+  bool Reversing(const ModeInput& in) const;
   /// A stop before a turn on the spot ("settle").
   static SafeChoice Settle();
   /// CommandClear for a turn on the spot: the sweep with TurnTracks, the start with CheckTracks.

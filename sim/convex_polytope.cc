@@ -56,22 +56,8 @@ ConvexPolytope ConvexPolytope::FromPoints(const std::vector<Eigen::Vector3d>& po
 void ConvexPolytope::Sweep(SphereSweep* sweep, const Eigen::Vector3d& from,
                            const Eigen::Vector3d& to, double radius_m) const {
   // the segment clipped by the planes pushed out by r: the rounded solid lies inside them
-  const Eigen::Vector3d d = to - from;
   double s0 = 0.0, s1 = 1.0;
-  for (const Eigen::Vector4d& pl : planes) {
-    const double dist = pl.head<3>().dot(from) + pl.w() - radius_m;
-    const double denom = pl.head<3>().dot(d);
-    if (std::abs(denom) < 1e-15) {
-      if (dist > 0.0) return;
-      continue;
-    }
-    const double s = -dist / denom;
-    if (denom < 0.0)
-      s0 = std::max(s0, s);
-    else
-      s1 = std::min(s1, s);
-    if (s0 > s1) return;
-  }
+  if (!Clip(from, to - from, radius_m, &s0, &s1)) return;
   if (s0 > sweep->fraction()) return;  // a nearer contact is known already, or none is wanted
   for (const auto& t : triangles) sweep->Face(vertices[t[0]], vertices[t[1]], vertices[t[2]]);
   for (const auto& e : edges) sweep->Edge(vertices[e[0]], vertices[e[1]]);

@@ -111,8 +111,7 @@ struct World::Impl {
   struct RockBody {
     std::unique_ptr<btConvexHullShape> shape;
     std::unique_ptr<btCollisionObject> object;
-    std::vector<Eigen::Vector4d> planes_W;  // n·p + d ≤ 0 inside, exact (no margin)
-    ConvexPolytope hull;                    // exact, for the wheels' sweeps
+    ConvexPolytope hull;  // exact (no margin): the rays' planes, the wheels' features
     Eigen::Vector3d center_W{0, 0, 0};
     double radius_m{0.0};
     double top_z_m{-1e300};  // highest vertex: rays passing the sphere wholly above it miss
@@ -371,8 +370,7 @@ void World::Impl::BuildRocks() {
     }
     body.center_W = mean;
     body.terrain_index = static_cast<int>(&r - terrain.rocks.data());
-    body.hull = ConvexPolytope::FromPoints(hull_W);
-    body.planes_W = body.hull.planes;  // see sim/hull_planes.h for why not btGeometryUtil
+    body.hull = ConvexPolytope::FromPoints(hull_W);  // planes: see sim/hull_planes.h
     // not in the dynamics world yet: UpdateNearRocks() adds the rocks near the rover
     rock_index_of_id[r.id] = static_cast<int>(rocks.size());
     rocks.push_back(std::move(body));
@@ -420,7 +418,7 @@ void World::Impl::EnsureRockShape(int k) {
   const Eigen::Vector3d& mean = body.center_W;
   btAlignedObjectArray<btVector3> verts, planes, shrunk;
   for (const auto& v : r.hull_R) verts.push_back(bt::ToBt(Eigen::Vector3d(X_WRk * v - mean)));
-  for (const Eigen::Vector4d& pl : body.planes_W) {
+  for (const Eigen::Vector4d& pl : body.hull.planes) {
     // plane in the local frame: n·q + d = 0 with q = p − mean
     btVector3 local(static_cast<btScalar>(pl.x()), static_cast<btScalar>(pl.y()),
                     static_cast<btScalar>(pl.z()));
@@ -702,21 +700,10 @@ World::Impl::GroundHit World::Impl::RayGround(const Eigen::Vector3d& from,
   ForRocksNear(lo, hi, [&](int k) {
     const RockBody& rb = rocks[k];
     double t0 = 0.0, t1 = out.hit ? out.fraction : 1.0;
-    Eigen::Vector3d n(0, 0, 1);
-    for (const auto& pl : rb.planes_W) {
-      const double denom = pl.head<3>().dot(d), dist = pl.head<3>().dot(from) + pl.w();
-      if (std::abs(denom) < 1e-15) {
-        if (dist > 0) return;
-        continue;
-      }
-      const double tp = -dist / denom;
-      if (denom < 0) {
-        if (tp > t0) t0 = tp, n = pl.head<3>();
-      } else {
-        t1 = std::min(t1, tp);
-      }
-      if (t0 > t1) return;
-    }
+    int entry = -1;
+    if (!rb.hull.Clip(from, d, 0.0, &t0, &t1, &entry)) return;
+    const Eigen::Vector3d n =
+        entry >= 0 ? Eigen::Vector3d(rb.hull.planes[entry].head<3>()) : Eigen::Vector3d(0, 0, 1);
     if (out.hit && t0 >= out.fraction) return;
     out.hit = true;
     out.fraction = t0;
@@ -1069,24 +1056,8 @@ double World::Impl::RockRay(const btVector3& o, const btVector3& d, double bound
           }
           // exact convex polytope: clip the ray by every face plane
           double t0 = 0.0, t1 = best;
-          for (const auto& pl : rocks[sp.rock].planes_W) {
-            const double denom = pl.x() * de.x() + pl.y() * de.y() + pl.z() * de.z();
-            const double dist = pl.x() * oe.x() + pl.y() * oe.y() + pl.z() * oe.z() + pl.w();
-            if (std::abs(denom) < 1e-15) {
-              if (dist > 0) {
-                t0 = inf;
-                break;
-              }
-              continue;
-            }
-            const double tp = -dist / denom;
-            if (denom < 0)
-              t0 = std::max(t0, tp);
-            else
-              t1 = std::min(t1, tp);
-            if (t0 > t1) break;
-          }
-          if (t0 <= t1 && t0 < best) best = t0;
+          if (!rocks[sp.rock].hull.Clip(oe, de, 0.0, &t0, &t1)) continue;
+          if (t0 < best) best = t0;
         }
       }
     }

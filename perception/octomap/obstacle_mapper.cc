@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "perception/octomap/octree_children_in_box.h"
 #include "perception/octomap/octree_crop.h"
 #include "perception/octomap/octree_inner_update.h"
 #include "perception/octomap/voxel_height_table.h"
@@ -41,17 +42,11 @@ void ForOccupiedLeavesIn(const octomap::OcTree& tree, const octomap::OcTreeNode*
     fn(node, key, depth);
     return;
   }
-  const unsigned child_depth = depth + 1;
-  const octomap::key_type offset =
-      static_cast<octomap::key_type>((1u << (tree.getTreeDepth() - 1)) >> child_depth);
-  for (unsigned i = 0; i < 8; ++i) {
-    if (!tree.nodeChildExists(node, i)) continue;
-    octomap::OcTreeKey child;
-    octomap::computeChildKey(i, offset, key, child);
-    if (lo[0] <= child[0] + offset && hi[0] >= child[0] - offset && lo[1] <= child[1] + offset &&
-        hi[1] >= child[1] - offset && lo[2] <= child[2] + offset && hi[2] >= child[2] - offset)
-      ForOccupiedLeavesIn(tree, tree.getNodeChild(node, i), child, child_depth, lo, hi, fn);
-  }
+  ForChildrenInBox(tree, node, key, depth, lo, hi,
+                   [&](const octomap::OcTreeNode* child, const octomap::OcTreeKey& child_key,
+                       unsigned child_depth) {
+                     ForOccupiedLeavesIn(tree, child, child_key, child_depth, lo, hi, fn);
+                   });
 }
 
 }  // namespace

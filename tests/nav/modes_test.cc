@@ -200,6 +200,24 @@ TEST_CASE("The safe mode crosses a rock field it discovers on the way") {
   CHECK(*std::max_element(run.speeds.begin(), run.speeds.end()) == doctest::Approx(0.8));
 }
 
+// The safe mode alone for the default rover (3.3 m long, 2.8 m track, 0.4 m wheels,
+// skid-steered), with cost-90 cells as rocks the wheel tracks straddle
+NavParams DefaultRoverSafeParams() {
+  NavParams p;
+  p.manager.initial_mode = Mode::kSafe;
+  p.map_server.waypoint_reached_m = 0.5;
+  ApplyRoverLimits({.half_width_m = 1.6,
+                    .min_turn_radius_m = 0.0,
+                    .max_yaw_rate_radps = 0.6,
+                    .track_m = 2.8,
+                    .wheel_width_m = 0.4,
+                    .length_m = 3.3},
+                   &p);
+  p.safe.astar.straddle.obstacle_cost = 90.0;
+  p.map_server.safe_straddle_cost = 90.0;
+  return p;
+}
+
 // Random fields of rocks a wheel must not touch (cost 90 < lethal), on the route of the default
 // rover (3.3 m long, 2.8 m track, 0.4 m wheels, skid-steered), in the safe mode alone. Returns
 // the ticks after which a wheel (bare, no clearance) stands on a rock cell of the truth map.
@@ -214,18 +232,7 @@ FieldRun DriveRockField(unsigned seed, int rocks, bool check_drive) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> ux(12.0, 40.0), uy(14.0, 26.0);
   for (int k = 0; k < rocks; ++k) w.Rock({ux(rng), uy(rng)}, 0.2, 90.0f);
-  NavParams p;
-  p.manager.initial_mode = Mode::kSafe;
-  p.map_server.waypoint_reached_m = 0.5;
-  ApplyRoverLimits({.half_width_m = 1.6,
-                    .min_turn_radius_m = 0.0,
-                    .max_yaw_rate_radps = 0.6,
-                    .track_m = 2.8,
-                    .wheel_width_m = 0.4,
-                    .length_m = 3.3},
-                   &p);
-  p.safe.astar.straddle.obstacle_cost = 90.0;
-  p.map_server.safe_straddle_cost = 90.0;
+  NavParams p = DefaultRoverSafeParams();
   p.safe.check_drive = check_drive;
   StraddleParams bare = p.safe.astar.straddle;
   bare.margin_m = 0.0;
@@ -341,18 +348,7 @@ Run DriveOutOfPocket(bool reverse_along_path, int* on_rock) {
   for (double y = 17.0; y <= 23.0; y += 0.25) w.Rock({23.3, y}, 0.2, 90.0f);
   for (double x = 17.2; x <= 23.3; x += 0.25)
     for (const double y : {17.8, 22.2}) w.Rock({x, y}, 0.2, 90.0f);
-  NavParams p;
-  p.manager.initial_mode = Mode::kSafe;
-  p.map_server.waypoint_reached_m = 0.5;
-  ApplyRoverLimits({.half_width_m = 1.6,
-                    .min_turn_radius_m = 0.0,
-                    .max_yaw_rate_radps = 0.6,
-                    .track_m = 2.8,
-                    .wheel_width_m = 0.4,
-                    .length_m = 3.3},
-                   &p);
-  p.safe.astar.straddle.obstacle_cost = 90.0;
-  p.map_server.safe_straddle_cost = 90.0;
+  NavParams p = DefaultRoverSafeParams();
   p.safe.reverse_along_path = reverse_along_path;
   StraddleParams bare = p.safe.astar.straddle;
   bare.margin_m = 0.0;
