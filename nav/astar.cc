@@ -344,9 +344,9 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
         const int i = map.Index(c);
         if (factor_[i] < 0.0f) continue;
         // beyond the tolerance, at least the cheapest way on to the goal (keeps h admissible)
-        terminal_[padded(i)] =
-            (dx == 0 && dy == 0) || d <= tol ? 0.0f
-                                             : static_cast<float>(kOctileOverEuclid * max_factor * d);
+        terminal_[padded(i)] = (dx == 0 && dy == 0) || d <= tol
+                                   ? 0.0f
+                                   : static_cast<float>(kOctileOverEuclid * max_factor * d);
         goal_cells.push_back(padded(i));
       }
   } else {
@@ -402,8 +402,51 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
   int num_buckets = 8;
   while (num_buckets < 4096 && num_buckets < span / width + 2.0) num_buckets *= 2;
   const int pstart = padded(start);
-  const double h_start = heuristic(pstart % w, pstart / w);
-  open_.Reset(h_start, width, num_buckets);
+  // the sources: the start cell, or the seeds (PlanInputs::seeds), each the cheapest of those
+  // in its cell; Node::parent −1 marks the start, −2 − s seed s
+  struct Source {
+    int index;  ///< padded
+    double g;
+    int parent;
+  };
+  std::vector<Source> sources;
+  if (inputs.seeds.empty()) {
+    sources.push_back({pstart, 0.0, -1});
+  } else {
+    for (std::size_t s = 0; s < inputs.seeds.size(); ++s) {
+      const PlanSeed& seed = inputs.seeds[s];
+      const auto cell = map.CellOf(seed.point_W);
+      if (seed.directions == 0 || !cell || !(seed.extra_cost >= 0.0)) continue;
+      // the straight line from the start, over passable cells, at their factors
+      const Eigen::Vector2d d = seed.point_W - start_W;
+      const int n = std::max(1, static_cast<int>(std::ceil(d.norm() / (0.5 * res))));
+      double g = seed.extra_cost;
+      bool passable = true;
+      for (int k = 1; k <= n && passable; ++k) {
+        const auto c = map.CellOf(start_W + d * (static_cast<double>(k) / n));
+        const float f = c ? factor_[map.Index(*c)] : -1.0f;
+        passable = f >= 0.0f;
+        g += d.norm() / n * f;
+      }
+      if (!passable) continue;
+      const int pi = padded(map.Index(*cell));
+      auto same = std::find_if(sources.begin(), sources.end(),
+                               [pi](const Source& o) { return o.index == pi; });
+      if (same == sources.end())
+        sources.push_back({pi, g, -2 - static_cast<int>(s)});
+      else if (g < same->g)
+        *same = {pi, g, -2 - static_cast<int>(s)};
+    }
+    if (sources.empty()) {
+      clear_terminals();
+      result.status = PlanStatus::kNoPath;
+      return result;
+    }
+  }
+  double f_min = std::numeric_limits<double>::infinity();
+  for (const Source& src : sources)
+    f_min = std::min(f_min, src.g + heuristic(src.index % w, src.index / w));
+  open_.Reset(f_min, width, num_buckets);
 
   // search; the virtual node (index np) joins every goal cell at its terminal cost
   const int kVirtual = np;
@@ -411,17 +454,29 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
   double g_goal = 0.0;  // g of the goal cell behind g_virtual
   int parent_virtual = -1;
   constexpr double kClosed = -std::numeric_limits<double>::infinity();
-  nodes_[pstart] = {0.0, -1, open_gen};
-  open_.Push({h_start, static_cast<float>(h_start), pstart});
+  for (const Source& src : sources) {
+    const double h = heuristic(src.index % w, src.index / w);
+    nodes_[src.index] = {src.g, src.parent, open_gen};
+    open_.Push({src.g + h, static_cast<float>(h), src.index});
+  }
   // neighbours: east, west, north, south, then NE, SE, NW, SW
   static constexpr int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
   static constexpr int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
   static constexpr int kBin[8] = {0, 0, 4, 4, 2, 6, 6, 2};      // StraddleHeadingBin of (kDx, kDy)
   static constexpr int kCompass[8] = {0, 4, 2, 6, 1, 7, 3, 5};  // (kDx, kDy) in 45° steps
+  // steps out of a seed's cell keep near its heading (PlanSeed::directions), as move bits
+  const auto seed_moves = [&](int parent) {
+    const std::uint8_t dirs = inputs.seeds[-2 - parent].directions;
+    unsigned moves = 0;
+    for (int k = 0; k < 8; ++k)
+      if (dirs & (1u << kCompass[k])) moves |= 1u << k;
+    return moves;
+  };
   const bool sweep = straddle && params.check_turn_sweep;
   unsigned start_blocked_moves = 0;
-  for (int k = 0; k < 8; ++k)
-    if (inputs.start_blocked_directions & (1u << kCompass[k])) start_blocked_moves |= 1u << k;
+  if (inputs.seeds.empty())
+    for (int k = 0; k < 8; ++k)
+      if (inputs.start_blocked_directions & (1u << kCompass[k])) start_blocked_moves |= 1u << k;
   const double turn_cells = params.start_turn_radius_m / res;
   const double start_turn_cells2 = turn_cells * turn_cells;
   int offset[8];
@@ -465,7 +520,8 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
                    s0 = (moves >> 3) & 1u;
     moves &= 0x0Fu | (e0 & n0) << 4 | (e0 & s0) << 5 | (w0 & n0) << 6 | (w0 & s0) << 7;
     if (straddle) {
-      const unsigned mask_i = i != pstart ? pm[i] : 0u;
+      // the start's cell and a seed's are exempt: the rover is there, its tracks clear
+      const unsigned mask_i = ni.parent >= 0 ? pm[i] : 0u;
       for (int k = 0; k < 8; ++k)
         if ((mask_i | pm[i + offset[k]]) & (1u << kBin[k])) moves &= ~(1u << k);
       // a change of direction here sweeps the headings between
@@ -478,6 +534,7 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
             if (mask_i & kTurnSweep[kCompass[in]][kCompass[k]]) moves &= ~(1u << k);
       }
     }
+    if (ni.parent <= -2) moves &= seed_moves(ni.parent);
     if (start_blocked_moves != 0) {
       const int dx = px - pstart % w, dy = py - pstart / w;
       if (dx * dx + dy * dy <= start_turn_cells2) moves &= ~start_blocked_moves;
@@ -505,18 +562,27 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
     return result;
   }
 
-  // walk the parents back from the chosen goal cell
-  for (int i = parent_virtual; i >= 0; i = nodes[i].parent)
+  // walk the parents back from the chosen goal cell to the source
+  int root = -1;
+  for (int i = parent_virtual;; i = nodes[i].parent) {
     result.cells.emplace_back(i % w - 1, i / w - 1);
+    if (nodes[i].parent < 0) {
+      root = nodes[i].parent;
+      break;
+    }
+  }
   std::reverse(result.cells.begin(), result.cells.end());
   result.status = PlanStatus::kFound;
   result.goal_cell = result.cells.back();
   result.cost = g_goal;
-  result.path_W.reserve(result.cells.size() + 1);
+  result.seed = root <= -2 ? -2 - root : -1;
+  result.path_W.reserve(result.cells.size() + 2);
   result.path_W.push_back(start_W);
+  if (result.seed >= 0) result.path_W.push_back(inputs.seeds[result.seed].point_W);
+  const bool goal_in_last = goal_cell_in_map && *goal_cell_in_map == result.goal_cell;
+  if (result.seed >= 0 && result.cells.size() == 1) return result;  // ends at the seed
   for (std::size_t k = 1; k + 1 < result.cells.size(); ++k)
     result.path_W.push_back(map.CenterOf(result.cells[k]));
-  const bool goal_in_last = goal_cell_in_map && *goal_cell_in_map == result.goal_cell;
   result.path_W.push_back(goal_in_last ? goal_W : map.CenterOf(result.goal_cell));
   return result;
 }

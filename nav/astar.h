@@ -128,6 +128,20 @@ inline constexpr std::array<std::pair<PlanStatus, const char*>, 5> kPlanStatusNa
 inline constexpr const auto& EnumNames(PlanStatus) { return kPlanStatusNames; }
 inline const char* ToString(PlanStatus s) { return kPlanStatusNames[static_cast<int>(s)].second; }
 
+/// A place the rover can reach from where it stands by a motion the caller has checked at the
+/// exact heading (nav/start_seeds.h: a turn on the spot, then a straight drive), from which the
+/// search may start instead of the start cell.
+struct PlanSeed {
+  Eigen::Vector2d point_W{0, 0};  ///< where the motion ends
+  /// The motion's cost beyond the straight line from the start (a turn on the spot, priced as
+  /// metres of driving at factor 1), ≥ 0.
+  double extra_cost{0.0};
+  /// Directions (bit c: c·45° counter-clockwise from +x) the path may leave the seed's cell in:
+  /// those the rover, holding the motion's heading there, can take without turning on the spot.
+  /// 0 = none (the seed is unused).
+  std::uint8_t directions{0xFF};
+};
+
 /// What one Plan() call knows beyond the map and the parameters.
 struct PlanInputs {
   /// Directions the rover cannot set off in from where it stands: bit c forbids steps toward
@@ -144,6 +158,12 @@ struct PlanInputs {
   /// the margin of a rock, where every neighbouring cell is blocked with it, can still drive
   /// out; the bits are re-tested at the exact bin headings (TracksClearAt). 0..5 m; 0 = off.
   double start_track_escape_m{0.0};
+  /// Non-empty: the search starts from these instead of the start cell (a heading-aware start:
+  /// the grid's 8 directions and its heading bins are too coarse to tell which way a rover
+  /// hemmed in by rocks can set off). A seed counts only when the straight line from the start
+  /// to it crosses passable cells; it costs that line's length × the cells' factors plus its
+  /// extra_cost. start_blocked_directions is then ignored (the seeds hold the turns).
+  std::vector<PlanSeed> seeds;
 };
 
 struct AStarResult {
@@ -156,6 +176,9 @@ struct AStarResult {
   bool goal_projected{false};       ///< the goal was off the map: the path ends on the border
   Eigen::Vector2i goal_cell{0, 0};  ///< the cell the path ends in
   int expansions{0};                ///< cells expanded
+  /// With PlanInputs::seeds: the seed the path starts from (cells[0] is its cell, and path_W
+  /// runs start → seed point → …), else −1.
+  int seed{-1};
 };
 
 /// A* with reusable buffers: one planner per thread; Plan() allocates only when a grid is larger

@@ -30,6 +30,8 @@ void GridModeParams::Validate() const {
   CheckRange("track_check_from_m", track_check_from_m, 0.0, 10.0);
   CheckRange("max_backups_here", max_backups_here, 1, 100);
   CheckRange("start_track_escape_m", start_track_escape_m, 0.0, 5.0);
+  ValidateNested("start_seeds", start_seeds);
+  CheckRange("max_seeded_plans_here", max_seeded_plans_here, 1, 100);
 }
 
 GridModeParams SafeModeDefaults() {
@@ -72,6 +74,8 @@ void GridMode::AdoptPath(const Path2& path_W) {
   backing_until_s_.reset();
   backup_place_W_.reset();
   backups_here_ = 0;
+  lead_in_.reset();
+  seed_next_plan_ = false;
 }
 
 void GridMode::Reset() { AdoptPath({}); }
@@ -101,7 +105,9 @@ GridMode::PathState GridMode::CheckOnMap(const GridMap& map, const Eigen::Vector
     // at the path's exact heading, every 0.1 m (the masks' 22.5° bins let a smoothed path run
     // a wheel 0.37 m off where they test it)
     bool tracks_blocked = false;
-    if (!params_.exact_track_checks) {
+    if (lead_in_ && i <= 1) {
+      // the lead-in's leg and its end: checked at their exact heading as they are driven
+    } else if (!params_.exact_track_checks) {
       tracks_blocked = arc - here.arc_length_m > params_.track_check_from_m &&
                        !TracksClear(map, masks_, path_[i], dir.x(), dir.y());
     } else if (arc - here.arc_length_m > params_.track_check_from_m &&
@@ -181,7 +187,28 @@ ModeOutput GridMode::Step(const ModeInput& in) {
       inputs.start_blocked_directions = BlockedTurnDirections(
           *in.local_map, "cost", TurnTracks(), in.X_WR, params_.motion_check, &check_tracks);
     }
-    last_plan_ = planner_.Plan(*in.local_map, "cost", p, in.waypoint_W, params_.astar, inputs);
+    // after a refusal: from the motions the rover can make here (nav/start_seeds.h)
+    StartSeeds seeds;
+    last_plan_ = {};
+    // a replan while driving a lead-in is seeded too: the rover is still getting out
+    if (lead_in_ || params_.seeded_start == SeededStart::kAlways)
+      seed_next_plan_ = params_.seeded_start != SeededStart::kOff;
+    if (seed_next_plan_ && params_.check_motion && params_.astar.straddle.enabled() &&
+        SeededPlanAllowed(p)) {
+      seeds = ComputeStartSeeds(
+          *in.local_map, "cost", CheckTracks(), TurnTracks(), in.X_WR,
+          params_.pursuit.rotate_yaw_rate_radps,
+          params_.speed_mps / std::max(1e-3, params_.pursuit.rotate_yaw_rate_radps),
+          params_.motion_check, params_.start_seeds);
+      if (!seeds.seeds.empty()) {
+        PlanInputs seeded = inputs;
+        seeded.seeds = seeds.seeds;
+        last_plan_ = planner_.Plan(*in.local_map, "cost", p, in.waypoint_W, params_.astar, seeded);
+      }
+    }
+    seed_next_plan_ = false;
+    if (last_plan_.status != PlanStatus::kFound)
+      last_plan_ = planner_.Plan(*in.local_map, "cost", p, in.waypoint_W, params_.astar, inputs);
     if (last_plan_.status == PlanStatus::kNoPath && inputs.start_blocked_directions != 0) {
       inputs.start_blocked_directions = 0;
       last_plan_ = planner_.Plan(*in.local_map, "cost", p, in.waypoint_W, params_.astar, inputs);
@@ -194,13 +221,21 @@ ModeOutput GridMode::Step(const ModeInput& in) {
     }
     out.plan_status = last_plan_.status;
     if (last_plan_.status == PlanStatus::kFound) {
-      path_ = last_plan_.path_W;
-      if (params_.smooth_path)
-        path_ =
-            SmoothPathInFreeSpace(path_, *in.local_map, planner_.factors(), params_.smoothing,
-                                  &planner_.straddle_masks(),
-                                  params_.exact_track_checks ? &params_.astar.straddle : nullptr)
-                .path_W;
+      // a seeded path's lead-in leg stays as planned; the rest is smoothed from its end
+      const std::size_t keep = last_plan_.seed >= 0 ? 1 : 0;
+      Path2 rest(last_plan_.path_W.begin() + keep, last_plan_.path_W.end());
+      if (params_.smooth_path && rest.size() > 1)
+        rest = SmoothPathInFreeSpace(rest, *in.local_map, planner_.factors(), params_.smoothing,
+                                     &planner_.straddle_masks(),
+                                     params_.exact_track_checks ? &params_.astar.straddle : nullptr)
+                   .path_W;
+      path_.assign(last_plan_.path_W.begin(), last_plan_.path_W.begin() + keep);
+      path_.insert(path_.end(), rest.begin(), rest.end());
+      lead_in_.reset();
+      if (last_plan_.seed >= 0) ++seeded_here_;
+      if (last_plan_.seed >= 0)
+        lead_in_ = LeadIn{seeds.motions[last_plan_.seed], p,
+                          seeds.motions[last_plan_.seed].turn_rad != 0.0};
       own_plan_ = true;
       path_projected_ = last_plan_.goal_projected;
       planned_for_ = in.waypoint_W;
@@ -210,6 +245,7 @@ ModeOutput GridMode::Step(const ModeInput& in) {
     } else {
       own_plan_ = false;
       last_failure_s_ = in.t_s;
+      lead_in_.reset();
     }
   } else if (out.replan_reason != ReplanReason::kNone) {
     out.replan_reason = ReplanReason::kNone;  // no map yet: nothing to plan on
@@ -221,6 +257,33 @@ ModeOutput GridMode::Step(const ModeInput& in) {
   if (path_.empty() || (state.blocked && state.blocked_arc_m < params_.stop_distance_m)) {
     out.status = ModeStatus::kNoPath;
     return out;
+  }
+  // a seeded plan's first leg, as planned
+  if (lead_in_ && in.local_map) {
+    DriveCommand cmd;
+    std::string fallback;
+    switch (LeadInCommand(in, &cmd, &fallback)) {
+      case LeadInStep::kCommand:
+        out.cmd = cmd;
+        out.motion_fallback = fallback;
+        out.status = ModeStatus::kFollowing;
+        return out;
+      case LeadInStep::kDone:
+        lead_in_.reset();
+        pursuit_ = {};
+        break;
+      case LeadInStep::kRefused:
+        // the map changed under the leg: stop, and plan again from here
+        lead_in_.reset();
+        out.cmd = {};
+        out.motion_fallback = fallback;
+        own_plan_ = false;
+        last_failure_s_.reset();
+        seed_next_plan_ = params_.seeded_start != SeededStart::kOff;
+        out.has_own_plan = false;
+        out.status = ModeStatus::kNoPath;
+        return out;
+    }
   }
   PurePursuitParams pp = params_.pursuit;
   if (!in.final_waypoint || path_projected_) pp.approach_distance_m = 0.0;
@@ -234,10 +297,12 @@ ModeOutput GridMode::Step(const ModeInput& in) {
     out.motion_blocked_at_W = safe.blocked_at_W;
     out.motion_fallback = safe.fallback;
     if (!safe.cmd) {
-      // the turn the path needs here is not clear: stop, and plan again from here at once
+      // the turn the path needs here is not clear: stop, and plan again from here at once,
+      // from the motions the rover can make here
       out.cmd = {};
       own_plan_ = false;
       last_failure_s_.reset();
+      seed_next_plan_ = params_.seeded_start != SeededStart::kOff;
       out.has_own_plan = false;
       out.status = ModeStatus::kNoPath;
       return out;
@@ -474,6 +539,67 @@ std::optional<DriveCommand> GridMode::ReverseAlongPath(const ModeInput& in,
   cmd.v_mps = -step.cmd.v_mps;
   cmd.curvature_per_m = -step.cmd.curvature_per_m;  // ω / v with v reversed
   return cmd;
+}
+
+bool GridMode::SeededPlanAllowed(const Eigen::Vector2d& p_W) {
+  if (params_.seeded_start == SeededStart::kOff) return false;
+  if (!seeded_place_W_ || (p_W - *seeded_place_W_).norm() > 1.0) {
+    seeded_place_W_ = p_W;
+    seeded_here_ = 0;
+  }
+  return seeded_here_ < params_.max_seeded_plans_here;
+}
+
+GridMode::LeadInStep GridMode::LeadInCommand(const ModeInput& in, DriveCommand* cmd,
+                                             std::string* fallback) {
+  const StartMotion& m = lead_in_->motion;
+  const double yaw = Yaw(in.X_WR);
+  const double err = WrapAngle(m.heading_rad - yaw);
+  constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  constexpr double kHeadingTolRad = 0.03;
+  if (lead_in_->turning) {
+    // what remains of the turn the way it was checked (a small overshoot turns back)
+    double remaining =
+        m.turn_rad > 0.0 ? std::fmod(err + kTwoPi, kTwoPi) : -std::fmod(kTwoPi - err, kTwoPi);
+    if (std::abs(remaining) > kTwoPi - 0.2) remaining -= std::copysign(kTwoPi, remaining);
+    if (std::abs(remaining) > kHeadingTolRad) {
+      if (Rolling(in)) {
+        *cmd = {};
+        *fallback = "settle";
+        return LeadInStep::kCommand;
+      }
+      const double rate =
+          std::min(params_.pursuit.rotate_yaw_rate_radps, 2.0 * std::abs(remaining));
+      const DriveCommand turn{0.0, std::copysign(rate, remaining), 0.0};
+      *fallback = "lead_in_turn";
+      if (!TurnClear(in, turn, std::min(std::abs(remaining) / rate, 30.0), /*unknown_blocks=*/true))
+        return LeadInStep::kRefused;
+      *cmd = turn;
+      return LeadInStep::kCommand;
+    }
+    lead_in_->turning = false;
+  }
+  // the leg: hold the heading and the line from the start to the leg's end
+  const double sign = m.distance_m < 0.0 ? -1.0 : 1.0;
+  const Eigen::Vector2d u(std::cos(m.heading_rad), std::sin(m.heading_rad));
+  const Eigen::Vector2d d = sign * u;  // direction of travel
+  const Eigen::Vector2d off = in.X_WR.translation() - m.end_W;
+  const double to_go = -off.dot(d);
+  if (to_go < 0.05) return LeadInStep::kDone;
+  const double lateral = d.x() * off.y() - d.y() * off.x();  // left of the travel direction
+  // steer the heading toward the line: a heading offset δ moves the rover sideways at
+  // |v|·sin δ forward and backward alike, so the same target offset −0.5 rad/m × lateral serves
+  const double target = std::clamp(-0.5 * lateral, -0.3, 0.3);
+  const double omega = std::clamp(1.0 * (err + target), -0.3, 0.3);
+  const double speed = (sign > 0.0 ? 1.0 : 0.5) * params_.speed_mps;
+  const double v = sign * std::min(speed, 0.5 * to_go + 0.1);
+  *cmd = {v, omega, omega / v};
+  *fallback = sign > 0.0 ? "lead_in" : "lead_in_reverse";
+  if (!CommandClear(*in.local_map, "cost", CheckTracks(), in.X_WR, *cmd,
+                    std::min(params_.motion_check.horizon_s, to_go / std::abs(v)),
+                    params_.motion_check))
+    return LeadInStep::kRefused;
+  return LeadInStep::kCommand;
 }
 
 }  // namespace rover::nav

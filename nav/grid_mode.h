@@ -6,8 +6,10 @@
 ///    replans on collision or when the path meets cost above a tolerance; 0.5 m/s.
 /// Both also take the map server's replan signal, and replan when the path ends on the local
 /// map's border (waypoint beyond the window) and the rover nears that end.
+#include <array>
 #include <cstdint>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "nav/astar.h"
@@ -15,8 +17,22 @@
 #include "nav/motion_check.h"
 #include "nav/navigation_mode.h"
 #include "nav/pure_pursuit.h"
+#include "nav/start_seeds.h"
 
 namespace rover::nav {
+
+/// When the grid modes plan from the heading-aware starts (nav/start_seeds.h).
+enum class SeededStart {
+  kOff,
+  kAfterRefusal,  ///< after the motion check refused the way a path set off (and during a lead-in)
+  kAlways,        ///< every plan (an ablation: the rover then turns and drives a leg at each)
+};
+inline constexpr std::array<std::pair<SeededStart, const char*>, 3> kSeededStartNames{{
+    {SeededStart::kOff, "off"},
+    {SeededStart::kAfterRefusal, "after_refusal"},
+    {SeededStart::kAlways, "always"},
+}};
+inline constexpr const auto& EnumNames(SeededStart) { return kSeededStartNames; }
 
 struct GridModeParams {
   double speed_mps{0.8};  ///< path-following speed, 0.01..10
@@ -73,6 +89,13 @@ struct GridModeParams {
   /// the bare wheels (PlanInputs::start_track_escape_m): a rover that stopped within the
   /// planner's margin of a rock is otherwise walled in where it stands. 0..5 m; 0 = off.
   double start_track_escape_m{0.5};
+  /// After the motion check refused the way a path sets off (the mode stopped to plan again
+  /// where it stands), plan from the heading-aware starts (nav/start_seeds.h) and drive the
+  /// path's first leg as planned (a turn on the spot, then straight), checked each tick.
+  SeededStart seeded_start{SeededStart::kAfterRefusal};
+  StartSeedParams start_seeds;
+  /// Seeded plans allowed within 1 m of the first before the mode plans as without them, 1..100.
+  int max_seeded_plans_here{4};
 
   template <class A>
   void Serialize(A* a) {
@@ -95,6 +118,9 @@ struct GridModeParams {
     a->Visit("max_backups_here", &max_backups_here);
     a->Visit("reverse_along_path", &reverse_along_path);
     a->Visit("start_track_escape_m", &start_track_escape_m);
+    a->Visit("seeded_start", &seeded_start);
+    a->Visit("start_seeds", &start_seeds);
+    a->Visit("max_seeded_plans_here", &max_seeded_plans_here);
   }
   void Validate() const;  ///< names nested fields ("astar.cost_weight")
 };
@@ -179,6 +205,20 @@ class GridMode final : public NavigationMode {
   std::optional<DriveCommand> ReverseAlongPath(const ModeInput& in,
                                                const PurePursuitParams& pp) const;
   ReplanReason Trigger(const ModeInput& in, const PathState& state) const;
+  /// The first leg of a seeded plan (a StartMotion), driven before pure pursuit takes over.
+  struct LeadIn {
+    StartMotion motion;
+    Eigen::Vector2d start_W{0, 0};
+    bool turning{true};
+  };
+  enum class LeadInStep { kCommand, kDone, kRefused };
+  /// The lead-in's command this tick: the turn on the spot to its heading (after a stop), then
+  /// the straight leg holding that heading and line; each re-checked from the current pose
+  /// (the map may have changed since the plan). kDone once the leg's end is reached.
+  LeadInStep LeadInCommand(const ModeInput& in, DriveCommand* cmd, std::string* fallback);
+  /// A seeded plan may be made here (seeded_start, max_seeded_plans_here: those that gave a
+  /// path count).
+  bool SeededPlanAllowed(const Eigen::Vector2d& p_W);
 
   Mode mode_;
   GridModeParams params_;
@@ -195,6 +235,10 @@ class GridMode final : public NavigationMode {
   PathState state_;  ///< the path against the latest map
   PurePursuitState pursuit_;
   std::vector<std::uint8_t> masks_;  ///< track masks of the latest local map (motion check)
+  std::optional<LeadIn> lead_in_;
+  bool seed_next_plan_{false};  ///< the motion check refused the last path's way off
+  std::optional<Eigen::Vector2d> seeded_place_W_;
+  int seeded_here_{0};
 };
 
 }  // namespace rover::nav

@@ -721,3 +721,102 @@ TEST_CASE("Where an A* path changes direction, the tracks are clear at the headi
 }
 }  // namespace
 }  // namespace rover::nav
+
+namespace {
+// the cost PlanInputs::seeds documents for a seed: its extra cost plus the straight line from
+// the start, in half-cell steps, each at the factor of the cell it ends in
+double SeedLineCost(const GridMap& map, const std::vector<float>& factors,
+                    const Eigen::Vector2d& start_W, const rover::nav::PlanSeed& seed) {
+  const Eigen::Vector2d d = seed.point_W - start_W;
+  const int n = std::max(1, static_cast<int>(std::ceil(d.norm() / (0.5 * map.resolution_m()))));
+  double g = seed.extra_cost;
+  for (int k = 1; k <= n; ++k) {
+    const auto c = map.CellOf(start_W + d * (static_cast<double>(k) / n));
+    if (!c || factors[map.Index(*c)] < 0) return kInf;
+    g += d.norm() / n * factors[map.Index(*c)];
+  }
+  return g;
+}
+}  // namespace
+
+TEST_CASE("A* from seeds costs the cheapest seed plus Dijkstra's cost from it, on random grids") {
+  std::mt19937_64 rng(11);
+  std::uniform_int_distribution<int> size(6, 30);
+  std::uniform_real_distribution<double> extra(0.0, 3.0);
+  int found = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int sx = size(rng), sy = size(rng);
+    const GridMap map = RandomGrid(rng, sx, sy, 0.1);
+    AStarParams p;
+    p.cost_model = trial % 2 ? CostModel::kBinary : CostModel::kCostWeighted;
+    p.escape_inflation_at_start = false;
+    std::uniform_int_distribution<int> ux(0, sx - 1), uy(0, sy - 1);
+    const Eigen::Vector2i s(ux(rng), uy(rng)), g(ux(rng), uy(rng));
+    const auto factors = rover::nav::StepFactors(map, "cost", p);
+    if (factors[map.Index(s)] < 0) continue;
+    rover::nav::PlanInputs inputs;
+    for (int k = 0; k < 4; ++k) {
+      // within a few cells of the start, off the cell centres
+      std::uniform_real_distribution<double> off(-0.35, 0.35);
+      const Eigen::Vector2d q = map.CenterOf(s) + Eigen::Vector2d(off(rng), off(rng));
+      if (map.CellOf(q)) inputs.seeds.push_back({q, extra(rng), 0xFF});
+    }
+    if (inputs.seeds.empty()) continue;  // no seeds: a plan from the start (tested above)
+    const auto r = AStarPlanner().Plan(map, "cost", map.CenterOf(s), map.CenterOf(g), p, inputs);
+    double best = kInf;
+    int best_seed = -1;
+    for (std::size_t k = 0; k < inputs.seeds.size(); ++k) {
+      const double line = SeedLineCost(map, factors, map.CenterOf(s), inputs.seeds[k]);
+      if (line == kInf) continue;
+      const auto dist = Dijkstra(map, factors, *map.CellOf(inputs.seeds[k].point_W));
+      if (line + dist[map.Index(g)] < best) {
+        best = line + dist[map.Index(g)];
+        best_seed = static_cast<int>(k);
+      }
+    }
+    INFO("trial " << trial << " status " << static_cast<int>(r.status) << " seed " << r.seed
+                   << " cost " << r.cost << " goal factor " << factors[map.Index(g)]);
+    if (best == kInf || factors[map.Index(g)] < 0) {
+      CHECK(r.status != PlanStatus::kFound);
+      continue;
+    }
+    REQUIRE(r.status == PlanStatus::kFound);
+    ++found;
+    CHECK(r.cost == doctest::Approx(best).epsilon(1e-9));
+    REQUIRE(r.seed >= 0);
+    // the path runs start → the seed's exact point → …, from the seed's cell
+    CHECK(r.path_W[0] == map.CenterOf(s));
+    CHECK(r.path_W[1] == inputs.seeds[r.seed].point_W);
+    CHECK(r.cells.front() == *map.CellOf(inputs.seeds[r.seed].point_W));
+    (void)best_seed;
+  }
+  CHECK(found > 60);
+}
+
+TEST_CASE("A* leaves a seed only in its directions and drops a seed behind a lethal cell") {
+  GridMap map({0, 0}, 0.1, 200, 100);
+  map.AddLayer("cost", 0.0f);
+  AStarParams p;
+  p.cost_model = CostModel::kBinary;
+  const Eigen::Vector2d start(5.05, 5.05), goal(15.05, 5.05);
+  rover::nav::PlanInputs inputs;
+  // seed 0: 1 m north, free to go east (0°) only; seed 1: 1 m east, allowed north (90°) only
+  inputs.seeds.push_back({{5.05, 6.05}, 0.0, 0x01});
+  inputs.seeds.push_back({{6.05, 5.05}, 0.0, 0x04});
+  auto r = AStarPlanner().Plan(map, "cost", start, goal, p, inputs);
+  REQUIRE(r.status == PlanStatus::kFound);
+  // seed 1 is nearer the goal even with its first step north: 1 + 0.1 + octile(9, 0.1)
+  CHECK(r.seed == 1);
+  CHECK(r.cells[1] - r.cells[0] == Eigen::Vector2i(0, 1));
+  CHECK(r.cost == doctest::Approx(1.0 + 0.1 + 8.9 + 0.1 * std::sqrt(2.0)).epsilon(1e-9));
+  // a lethal cell on seed 1's line from the start: only seed 0 remains, leaving east
+  map.layer("cost")[map.Index(*map.CellOf({5.55, 5.05}))] = 100.0f;
+  r = AStarPlanner().Plan(map, "cost", start, goal, p, inputs);
+  REQUIRE(r.status == PlanStatus::kFound);
+  CHECK(r.seed == 0);
+  CHECK(r.cells[1] - r.cells[0] == Eigen::Vector2i(1, 0));
+  CHECK(r.cost == doctest::Approx(1.0 + 9.0 + 10 * 0.1 * std::sqrt(2.0)).epsilon(1e-9));
+  // no usable seed: no path (the start cell is not a source then)
+  inputs.seeds = {{{5.55, 5.05}, 0.0, 0xFF}, {{5.05, 6.05}, 0.0, 0x00}};
+  CHECK(AStarPlanner().Plan(map, "cost", start, goal, p, inputs).status == PlanStatus::kNoPath);
+}

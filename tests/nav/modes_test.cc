@@ -375,3 +375,42 @@ TEST_CASE("Boxed in with no room to turn, the rover follows a path behind it tai
   CHECK(std::count(backing.fallbacks.begin(), backing.fallbacks.end(), "reverse") == 0);
   CHECK(run.time_s < backing.time_s);
 }
+
+namespace {
+// the default rover with a rock behind its left rear wheel's swing: a turn on the spot of more
+// than about 55° to the left sweeps that wheel through it, and a row of rocks ahead-left closes
+// the 8-connected ways north-east; the waypoint lies north
+Run DriveOutOfTurnPocket(SeededStart seeded_start, int* on_rock) {
+  World w(160, 0.25);
+  const Eigen::Vector2d p0(20.0, 20.0);
+  w.Rock(p0 + 2.16 * Eigen::Vector2d(std::cos(3.49), std::sin(3.49)), 0.2, 90.0f);
+  w.Rock(p0 + 2.16 * Eigen::Vector2d(std::cos(-2.6), std::sin(-2.6)), 0.2, 90.0f);
+  for (double x = 18.0; x <= 23.0; x += 0.25) w.Rock({x, 23.6}, 0.2, 90.0f);
+  NavParams p = DefaultRoverSafeParams();
+  p.safe.seeded_start = seeded_start;
+  StraddleParams bare = p.safe.astar.straddle;
+  bare.margin_m = 0.0;
+  Navigator nav(p);
+  *on_rock = 0;
+  return Drive(
+      &nav, &w, MakePose2(p0.x(), p0.y(), 0.0), {20.0, 34.0}, 200.0, {},
+      [&](const Eigen::Isometry2d& X) { *on_rock += !TracksClearAt(w.truth, "cost", bare, X); });
+}
+}  // namespace
+
+TEST_CASE("Planning from the motions it can make, the rover turns, drives the leg, then follows") {
+  int on_rock = 0, on_rock_plain = 0;
+  const Run run = DriveOutOfTurnPocket(SeededStart::kAlways, &on_rock);
+  const Run plain = DriveOutOfTurnPocket(SeededStart::kOff, &on_rock_plain);
+  const auto count = [](const Run& r, const char* f) {
+    return std::count(r.fallbacks.begin(), r.fallbacks.end(), f);
+  };
+  MESSAGE("seeded: reached " << run.reached << " in " << run.time_s << " s, lead-in ticks "
+                             << count(run, "lead_in_turn") + count(run, "lead_in")
+                             << "; without: reached " << plain.reached << " in " << plain.time_s
+                             << " s, stopped " << plain.stopped);
+  CHECK(run.reached);
+  CHECK(on_rock == 0);
+  CHECK(count(run, "lead_in_turn") + count(run, "lead_in") + count(run, "lead_in_reverse") > 0);
+  CHECK(on_rock_plain == 0);
+}
