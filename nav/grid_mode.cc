@@ -36,6 +36,10 @@ void GridModeParams::Validate() const {
 
 GridModeParams SafeModeDefaults() {
   GridModeParams p;
+  // a safe mode without a plan hands over to the conservative mode (which seeds its plans)
+  // rather than drive on in clutter its binary map sees less of: on mixed multi seeds 1-5,
+  // seeding both modes gave 1 success and 2 rock strikes, the conservative mode alone 0 and 0
+  p.seeded_start = SeededStart::kOff;
   p.astar.inflation_band_m = 1.0;
   p.astar.inflation_band_weight = 2.0;
   return p;

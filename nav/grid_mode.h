@@ -126,8 +126,8 @@ struct GridModeParams {
 };
 
 /// The safe mode's defaults: binary A*, unknown cells free (the obstacle map marks what it saw),
-/// a 1 m band past the inflation where steps cost up to 3×,
-/// 0.8 m/s.
+/// a 1 m band past the inflation where steps cost up to 3×, 0.8 m/s, no seeded starts (its
+/// no-plan escalates to the conservative mode, which has them).
 GridModeParams SafeModeDefaults();
 /// The conservative mode's defaults: cost-weighted A* (α = 3), unknown cells costly, replan on
 /// cost ≥ 70, 0.5 m/s. It rolls its drives out as the safe mode does (check_drive): over seeds
