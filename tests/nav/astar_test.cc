@@ -775,7 +775,7 @@ TEST_CASE("A* from seeds costs the cheapest seed plus Dijkstra's cost from it, o
       }
     }
     INFO("trial " << trial << " status " << static_cast<int>(r.status) << " seed " << r.seed
-                   << " cost " << r.cost << " goal factor " << factors[map.Index(g)]);
+                  << " cost " << r.cost << " goal factor " << factors[map.Index(g)]);
     if (best == kInf || factors[map.Index(g)] < 0) {
       CHECK(r.status != PlanStatus::kFound);
       continue;
