@@ -195,8 +195,7 @@ ModeOutput GridMode::Step(const ModeInput& in) {
     StartSeeds seeds;
     last_plan_ = {};
     // a replan while driving a lead-in is seeded too: the rover is still getting out
-    if (lead_in_ || params_.seeded_start == SeededStart::kAlways)
-      seed_next_plan_ = params_.seeded_start != SeededStart::kOff;
+    if (lead_in_ || params_.seeded_start == SeededStart::kAlways) seed_next_plan_ = true;
     if (seed_next_plan_ && params_.check_motion && params_.astar.straddle.enabled() &&
         SeededPlanAllowed(p)) {
       seeds = ComputeStartSeeds(
@@ -236,10 +235,11 @@ ModeOutput GridMode::Step(const ModeInput& in) {
       path_.assign(last_plan_.path_W.begin(), last_plan_.path_W.begin() + keep);
       path_.insert(path_.end(), rest.begin(), rest.end());
       lead_in_.reset();
-      if (last_plan_.seed >= 0) ++seeded_here_;
-      if (last_plan_.seed >= 0)
-        lead_in_ = LeadIn{seeds.motions[last_plan_.seed], p,
-                          seeds.motions[last_plan_.seed].turn_rad != 0.0};
+      if (last_plan_.seed >= 0) {
+        const StartMotion& motion = seeds.motions[last_plan_.seed];
+        lead_in_ = LeadIn{motion, motion.turn_rad != 0.0};
+        ++seeded_here_;
+      }
       own_plan_ = true;
       path_projected_ = last_plan_.goal_projected;
       planned_for_ = in.waypoint_W;
@@ -279,13 +279,8 @@ ModeOutput GridMode::Step(const ModeInput& in) {
       case LeadInStep::kRefused:
         // the map changed under the leg: stop, and plan again from here
         lead_in_.reset();
-        out.cmd = {};
         out.motion_fallback = fallback;
-        own_plan_ = false;
-        last_failure_s_.reset();
-        seed_next_plan_ = params_.seeded_start != SeededStart::kOff;
-        out.has_own_plan = false;
-        out.status = ModeStatus::kNoPath;
+        StopToReplan(&out);
         return out;
     }
   }
@@ -301,14 +296,8 @@ ModeOutput GridMode::Step(const ModeInput& in) {
     out.motion_blocked_at_W = safe.blocked_at_W;
     out.motion_fallback = safe.fallback;
     if (!safe.cmd) {
-      // the turn the path needs here is not clear: stop, and plan again from here at once,
-      // from the motions the rover can make here
-      out.cmd = {};
-      own_plan_ = false;
-      last_failure_s_.reset();
-      seed_next_plan_ = params_.seeded_start != SeededStart::kOff;
-      out.has_own_plan = false;
-      out.status = ModeStatus::kNoPath;
+      // the turn the path needs here is not clear: stop, and plan again from here at once
+      StopToReplan(&out);
       return out;
     }
     out.cmd = *safe.cmd;
@@ -545,6 +534,15 @@ std::optional<DriveCommand> GridMode::ReverseAlongPath(const ModeInput& in,
   return cmd;
 }
 
+void GridMode::StopToReplan(ModeOutput* out) {
+  out->cmd = {};
+  own_plan_ = false;
+  last_failure_s_.reset();
+  seed_next_plan_ = true;  // from the motions the rover can make here (SeededPlanAllowed)
+  out->has_own_plan = false;
+  out->status = ModeStatus::kNoPath;
+}
+
 bool GridMode::SeededPlanAllowed(const Eigen::Vector2d& p_W) {
   if (params_.seeded_start == SeededStart::kOff) return false;
   if (!seeded_place_W_ || (p_W - *seeded_place_W_).norm() > 1.0) {
@@ -594,7 +592,7 @@ GridMode::LeadInStep GridMode::LeadInCommand(const ModeInput& in, DriveCommand* 
   // steer the heading toward the line: a heading offset δ moves the rover sideways at
   // |v|·sin δ forward and backward alike, so the same target offset −0.5 rad/m × lateral serves
   const double target = std::clamp(-0.5 * lateral, -0.3, 0.3);
-  const double omega = std::clamp(1.0 * (err + target), -0.3, 0.3);
+  const double omega = std::clamp(err + target, -0.3, 0.3);
   const double speed = (sign > 0.0 ? 1.0 : 0.5) * params_.speed_mps;
   const double v = sign * std::min(speed, 0.5 * to_go + 0.1);
   *cmd = {v, omega, omega / v};

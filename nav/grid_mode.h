@@ -208,7 +208,6 @@ class GridMode final : public NavigationMode {
   /// The first leg of a seeded plan (a StartMotion), driven before pure pursuit takes over.
   struct LeadIn {
     StartMotion motion;
-    Eigen::Vector2d start_W{0, 0};
     bool turning{true};
   };
   enum class LeadInStep { kCommand, kDone, kRefused };
@@ -216,6 +215,8 @@ class GridMode final : public NavigationMode {
   /// the straight leg holding that heading and line; each re-checked from the current pose
   /// (the map may have changed since the plan). kDone once the leg's end is reached.
   LeadInStep LeadInCommand(const ModeInput& in, DriveCommand* cmd, std::string* fallback);
+  /// Stop, give the plan up and plan again from here at once, seeded (a refused motion).
+  void StopToReplan(ModeOutput* out);
   /// A seeded plan may be made here (seeded_start, max_seeded_plans_here: those that gave a
   /// path count).
   bool SeededPlanAllowed(const Eigen::Vector2d& p_W);
@@ -236,7 +237,7 @@ class GridMode final : public NavigationMode {
   PurePursuitState pursuit_;
   std::vector<std::uint8_t> masks_;  ///< track masks of the latest local map (motion check)
   std::optional<LeadIn> lead_in_;
-  bool seed_next_plan_{false};  ///< the motion check refused the last path's way off
+  bool seed_next_plan_{false};  ///< seed the next plan (if seeded_start allows it)
   std::optional<Eigen::Vector2d> seeded_place_W_;
   int seeded_here_{0};
 };
