@@ -1,5 +1,6 @@
 // `rover bench render`: camera frame time on a scene (default: the mixed scene, 640×480, shadows
-// on), with context creation, scene upload and warm-up reported apart from the frames.
+// on), with context creation, scene upload and warm-up reported apart from the frames, and the
+// onboard image classifier's inference on those frames (what the closed loop does with each).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -11,10 +12,12 @@
 #include <vector>
 
 #include "nav/io/json_archive.h"
+#include "perception/image/image_classifier.h"
 #include "sim/render/camera.h"
 #include "sim/render/camera_poses.h"
 #include "tools/atomic_file.h"
 #include "tools/benches.h"
+#include "tools/classifier_setup.h"
 #include "tools/cli.h"
 #include "tools/scene_loader.h"
 
@@ -110,7 +113,9 @@ int BenchRender(const std::vector<std::string>& args) {
         "--profile adds one round with every pass finished and timed alone (shadow map, terrain,\n"
         "rocks, sky, read-back) and its fragment-shader invocations counted; --shadows-only skips\n"
         "the shadows-off and no-warm-up renderers.\n"
-        "Target: <= 50 ms per 640×480 frame with shadows on the mixed scene.\n\n"
+        "Then the shipped onboard image classifier on the same frames (CPU time per call).\n"
+        "Targets: <= 50 ms per 640×480 frame with shadows on the mixed scene; <= 20 ms of CPU\n"
+        "per classification.\n\n"
         "example:\n  rover bench render --scene mixed --poses 20 --rounds 2\n");
     return kExitOk;
   }
@@ -185,6 +190,24 @@ int BenchRender(const std::vector<std::string>& args) {
     row("shadows on, no warm-up", cold_figures);
     out["shadows_off"] = ToJson(off);
     out["no_warmup"] = ToJson(cold_figures);
+  }
+
+  // the shipped onboard classifier on the same frames: process CPU time per call (all threads)
+  {
+    const perception::ImageClassifier model =
+        perception::ImageClassifier::Load(DefaultImageModelDir().string());
+    std::vector<double> ms;
+    for (const auto& X_WC : poses) {
+      const perception::RgbImage image = ToRgbImage(renderer->Render(X_WC, camera));
+      const std::clock_t c0 = std::clock();
+      (void)model.Classify(image);
+      ms.push_back(1e3 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
+    }
+    std::sort(ms.begin(), ms.end());
+    const double median = ms[ms.size() / 2];
+    std::printf("\n  %-26s %8.1f ms CPU median, %.1f max (target <= 20)\n",
+                "image classifier inference", median, ms.back());
+    out["classifier"] = {{"median_cpu_ms", median}, {"max_cpu_ms", ms.back()}};
   }
 
   if (a.Has("--profile")) {
