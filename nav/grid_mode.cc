@@ -6,6 +6,7 @@
 
 #include "nav/demand.h"
 #include "nav/pose2.h"
+#include "nav/trail.h"
 #include "nav/validate.h"
 
 namespace rover::nav {
@@ -15,6 +16,16 @@ namespace {
 constexpr double kMaxStraightErrorRad = 0.5;
 // backing away when the rover can neither drive on nor turn (Recover): straight back at 0.3 m/s
 constexpr DriveCommand kBackUp{-0.3, 0.0, 0.0};
+
+// a retreat's tick (GridModeParams::retreat_m)
+ModeOutput RetreatOutput(const DriveCommand& cmd) {
+  ModeOutput out;
+  out.cmd = cmd;
+  out.motion_fallback = "retreat";
+  out.status = ModeStatus::kFollowing;
+  out.has_own_plan = true;  // a manoeuvre of its own: the manager waits for its end
+  return out;
+}
 }  // namespace
 
 void GridModeParams::Validate() const {
@@ -32,6 +43,10 @@ void GridModeParams::Validate() const {
   CheckRange("start_track_escape_m", start_track_escape_m, 0.0, 5.0);
   ValidateNested("start_seeds", start_seeds);
   CheckRange("max_seeded_plans_here", max_seeded_plans_here, 1, 100);
+  CheckRange("retreat_m", retreat_m, 0.0, 30.0);
+  CheckRange("retreat_after_s", retreat_after_s, 0.1, 600.0);
+  CheckRange("retreat_margin_m", retreat_margin_m, 0.0, 2.0);
+  CheckRange("max_retreats_here", max_retreats_here, 1, 100);
 }
 
 GridModeParams SafeModeDefaults() {
@@ -80,9 +95,15 @@ void GridMode::AdoptPath(const Path2& path_W) {
   backups_here_ = 0;
   lead_in_.reset();
   seed_next_plan_ = false;
+  stalled_since_s_.reset();
+  retreating_ = false;
 }
 
-void GridMode::Reset() { AdoptPath({}); }
+void GridMode::Reset() {
+  AdoptPath({});
+  retreat_place_W_.reset();
+  retreats_here_ = 0;
+}
 
 GridMode::PathState GridMode::CheckOnMap(const GridMap& map, const Eigen::Vector2d& p_W) const {
   PathState s;
@@ -152,16 +173,120 @@ ReplanReason GridMode::Trigger(const ModeInput& in, const PathState& state) cons
 }
 
 ModeOutput GridMode::Step(const ModeInput& in) {
-  ModeOutput out;
-  const Eigen::Vector2d p = in.X_WR.translation();
   // the path is checked against each new map (the check costs a pass over the window)
   if (in.local_map && in.local_map_updated) {
     masks_ = params_.astar.straddle.enabled()
                  ? StraddleMasks(*in.local_map, "cost", params_.astar.lethal_cost,
                                  params_.astar.straddle)
                  : std::vector<std::uint8_t>{};
-    state_ = CheckOnMap(*in.local_map, p);
+    state_ = CheckOnMap(*in.local_map, in.X_WR.translation());
   }
+  if (retreating_) {
+    if (const auto cmd = RetreatCommand(in)) return RetreatOutput(*cmd);
+    EndRetreat();
+  }
+  ModeOutput out = PlanAndFollow(in);
+  // standing with nothing it may drive: after retreat_after_s, retrace the way it came
+  const bool stalled = out.status == ModeStatus::kNoPath;
+  if (!stalled) {
+    stalled_since_s_.reset();
+  } else if (!stalled_since_s_) {
+    stalled_since_s_ = in.t_s;
+  } else if (in.t_s - *stalled_since_s_ >= params_.retreat_after_s - 1e-9 && StartRetreat(in)) {
+    if (const auto cmd = RetreatCommand(in)) return RetreatOutput(*cmd);
+    EndRetreat();
+  }
+  return out;
+}
+
+bool GridMode::StartRetreat(const ModeInput& in) {
+  stalled_since_s_.reset();
+  if (params_.retreat_m <= 0.0 || !in.trail_W || !in.local_map || !params_.check_motion ||
+      !params_.astar.straddle.enabled() || Rolling(in))
+    return false;
+  const Eigen::Vector2d p = in.X_WR.translation();
+  if (!retreat_place_W_ || (p - *retreat_place_W_).norm() > 2.0 * params_.retreat_m) {
+    retreat_place_W_ = p;
+    retreats_here_ = 0;
+  }
+  if (retreats_here_ >= params_.max_retreats_here) return false;
+  // the trail from the rover's place back (its end is where the rover stood last tick)
+  Path2 back = WalkBack(*in.trail_W, params_.retreat_m);
+  if (back.size() < 2 || PathLength(back) < 0.5 * params_.retreat_m) return false;
+  back.front() = p;
+  // tail first when the way back lies behind the rover (it drove in forward, most often), nose
+  // first when ahead; chosen once, so a rover standing across the trail does not dither
+  const Eigen::Vector2d away = PointAtArcLength(back, 1.0) - p;
+  if (away.norm() < 1e-3) return false;
+  const double bearing =
+      std::remainder(std::atan2(away.y(), away.x()) - Yaw(in.X_WR), 2.0 * std::numbers::pi);
+  constexpr double kMaxOffAxisRad = 1.0;  // about 57°: else the pursuit would turn on the spot
+  if (std::abs(bearing) > std::numbers::pi - kMaxOffAxisRad) {
+    retreat_tail_first_ = true;
+  } else if (std::abs(bearing) < kMaxOffAxisRad) {
+    retreat_tail_first_ = false;
+  } else {
+    return false;
+  }
+  ++retreats_here_;
+  path_ = std::move(back);
+  own_plan_ = false;
+  lead_in_.reset();
+  backing_until_s_.reset();
+  pursuit_ = {};
+  state_ = {};
+  retreating_ = true;
+  return true;
+}
+
+std::optional<DriveCommand> GridMode::RetreatCommand(const ModeInput& in) {
+  if (!in.local_map || path_.size() < 2) return std::nullopt;
+  const PurePursuitParams& pp = params_.pursuit;
+  const PathProjection here = ProjectOntoPath(path_, in.X_WR.translation(), pursuit_.segment);
+  if (PathLength(path_) - here.arc_length_m < pp.goal_tolerance_m) return std::nullopt;
+  if (retreat_tail_first_) {
+    // unobserved ground does not stop it: the wheels have just been there, and a mode switched
+    // to on the way (its map just started) has not seen what lies behind
+    const StraddleParams tracks = RetreatTracks();
+    const auto reverse = ReverseAlongPath(in, pp, /*unknown_blocks=*/false, &tracks);
+    if (!reverse) return std::nullopt;
+    const Eigen::Isometry2d X_turned = in.X_WR * Eigen::Rotation2Dd(std::numbers::pi);
+    PurePursuitParams arc = pp;
+    arc.rotate_min_angle_rad = 0.0;
+    arc.approach_distance_m = 0.0;
+    PurePursuitStep(X_turned, path_, 0.5 * params_.speed_mps, std::max(0.0, -in.speed_mps), arc,
+                    &pursuit_);  // advances the tracked segment
+    return reverse;
+  }
+  // facing the way back: drive it nose first, arcs only
+  PurePursuitParams arc = pp;
+  arc.rotate_min_angle_rad = 0.0;
+  arc.approach_distance_m = 0.0;
+  PurePursuitState scratch = pursuit_;
+  const StraddleParams retreat_tracks = RetreatTracks();
+  const PurePursuitOutput step = PurePursuitStep(in.X_WR, path_, 0.5 * params_.speed_mps,
+                                                 std::max(0.0, in.speed_mps), arc, &scratch);
+  if (step.goal_reached || step.cmd.v_mps <= 0.0 ||
+      std::abs(step.heading_error_rad) > 0.5 * std::numbers::pi ||
+      !PursuitClear(in, arc, nullptr, /*unknown_blocks=*/false, &retreat_tracks))
+    return std::nullopt;
+  pursuit_ = scratch;
+  return step.cmd;
+}
+
+void GridMode::EndRetreat() {
+  retreating_ = false;
+  path_.clear();  // the trail back is not a path to the waypoint
+  state_ = {};
+  pursuit_ = {};
+  own_plan_ = false;
+  last_failure_s_.reset();
+  seed_next_plan_ = true;
+}
+
+ModeOutput GridMode::PlanAndFollow(const ModeInput& in) {
+  ModeOutput out;
+  const Eigen::Vector2d p = in.X_WR.translation();
   PathState& state = state_;
   // backing away (Recover): on until the horizon it was checked over has passed, then plan
   // again from where it ends
@@ -320,6 +445,12 @@ StraddleParams GridMode::CheckTracks() const {
   return tracks;
 }
 
+StraddleParams GridMode::RetreatTracks() const {
+  StraddleParams tracks = CheckTracks();
+  tracks.margin_m += params_.retreat_margin_m;
+  return tracks;
+}
+
 StraddleParams GridMode::TurnTracks() const {
   StraddleParams tracks = CheckTracks();
   tracks.margin_m += params_.motion_check.turn_margin_m;
@@ -350,11 +481,12 @@ bool GridMode::TurnClear(const ModeInput& in, const DriveCommand& turn, double t
 }
 
 bool GridMode::PursuitClear(const ModeInput& in, const PurePursuitParams& pp,
-                            Eigen::Vector2d* blocking_W) const {
-  return PosesClear(*in.local_map, "cost", CheckTracks(), in.X_WR,
+                            Eigen::Vector2d* blocking_W, bool unknown_blocks,
+                            const StraddleParams* tracks) const {
+  return PosesClear(*in.local_map, "cost", tracks ? *tracks : CheckTracks(), in.X_WR,
                     RolloutPursuit(in.X_WR, path_, params_.speed_mps, in.speed_mps, pp, pursuit_,
                                    params_.motion_check.horizon_s, params_.motion_check),
-                    blocking_W);
+                    blocking_W, unknown_blocks);
 }
 
 GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursuitOutput& pursuit,
@@ -511,7 +643,9 @@ GridMode::SafeChoice GridMode::Recover(const ModeInput& in, const PurePursuitPar
 }
 
 std::optional<DriveCommand> GridMode::ReverseAlongPath(const ModeInput& in,
-                                                       const PurePursuitParams& pp) const {
+                                                       const PurePursuitParams& pp,
+                                                       bool unknown_blocks,
+                                                       const StraddleParams* tracks) const {
   const Eigen::Isometry2d X_turned = in.X_WR * Eigen::Rotation2Dd(std::numbers::pi);
   PurePursuitParams arc = pp;
   arc.rotate_min_angle_rad = 0.0;  // arcs only: a turn on the spot is what was refused
@@ -527,7 +661,9 @@ std::optional<DriveCommand> GridMode::ReverseAlongPath(const ModeInput& in,
       RolloutPursuit(X_turned, path_, speed, measured, arc, pursuit_,
                      params_.motion_check.horizon_s, params_.motion_check);
   for (auto& X : poses) X = X * Eigen::Rotation2Dd(std::numbers::pi);
-  if (!PosesClear(*in.local_map, "cost", CheckTracks(), in.X_WR, poses)) return std::nullopt;
+  if (!PosesClear(*in.local_map, "cost", tracks ? *tracks : CheckTracks(), in.X_WR, poses, nullptr,
+                  unknown_blocks))
+    return std::nullopt;
   DriveCommand cmd = step.cmd;
   cmd.v_mps = -step.cmd.v_mps;
   cmd.curvature_per_m = -step.cmd.curvature_per_m;  // ω / v with v reversed

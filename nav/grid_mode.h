@@ -96,6 +96,22 @@ struct GridModeParams {
   StartSeedParams start_seeds;
   /// Seeded plans allowed within 1 m of the first before the mode plans as without them, 1..100.
   int max_seeded_plans_here{4};
+  /// Walled in: when the mode has stood still with nothing it may drive (no path, or every way
+  /// off refused) for retreat_after_s, it retraces the way it came (ModeInput::trail_W, ground
+  /// its wheels have just been on) for retreat_m, tail first (or nose first if it faces the way
+  /// back), each step rolled out and checked, then plans again from there, seeded. 0..30 m;
+  /// 0 = off, the default: on mixed multi seeds 1-5, retreat_m 4 in the conservative mode took
+  /// the runs 149-478 m (mean 305) against 149-214 m (mean 181), no hazard, one reaching the
+  /// goal by its estimate; on challenging conservative it gave 3 rock strikes against 1, each
+  /// driving back over a rock mapped before the estimate drifted (0.5-1 m at 3 % of distance).
+  double retreat_m{0.0};
+  double retreat_after_s{4.0};  ///< 0.1..600 s
+  /// Extra clearance the retreat's checks keep, 0..2 m: it drives back over ground mapped a
+  /// while ago, with the pose estimate's drift since.
+  double retreat_margin_m{0.3};
+  /// Retreats that start within 2 × retreat_m of the first before the mode gives the place up
+  /// (it then reports no plan of its own, as before), 1..100.
+  int max_retreats_here{2};
 
   template <class A>
   void Serialize(A* a) {
@@ -121,6 +137,10 @@ struct GridModeParams {
     a->Visit("seeded_start", &seeded_start);
     a->Visit("start_seeds", &start_seeds);
     a->Visit("max_seeded_plans_here", &max_seeded_plans_here);
+    a->Visit("retreat_m", &retreat_m);
+    a->Visit("retreat_after_s", &retreat_after_s);
+    a->Visit("retreat_margin_m", &retreat_margin_m);
+    a->Visit("max_retreats_here", &max_retreats_here);
   }
   void Validate() const;  ///< names nested fields ("astar.cost_weight")
 };
@@ -145,6 +165,8 @@ class GridMode final : public NavigationMode {
   GridMode(Mode mode, const GridModeParams& params);
   Mode mode() const override { return mode_; }
   ModeOutput Step(const ModeInput& in) override;
+  /// Retreating along the trail (retreat_m).
+  bool retreating() const { return retreating_; }
   const Path2& path() const override { return path_; }
   void AdoptPath(const Path2& path_W) override;
   void Reset() override;
@@ -187,7 +209,8 @@ class GridMode final : public NavigationMode {
                  Eigen::Vector2d* blocking_W = nullptr) const;
   /// PosesClear for pure pursuit with `pp` rolled out over motion_check.horizon_s.
   bool PursuitClear(const ModeInput& in, const PurePursuitParams& pp,
-                    Eigen::Vector2d* blocking_W = nullptr) const;
+                    Eigen::Vector2d* blocking_W = nullptr, bool unknown_blocks = false,
+                    const StraddleParams* tracks = nullptr) const;
   /// SafeCommand's check of a driving command (check_drive).
   SafeChoice SafeDrive(const ModeInput& in, const PurePursuitOutput& pursuit,
                        const PurePursuitParams& pp);
@@ -201,10 +224,25 @@ class GridMode final : public NavigationMode {
   /// Pure pursuit of the path tail first, for a path that leads away behind the rover where the
   /// turn to face it is refused: the pursuit of a rover turned round (yaw + π), sent as (−v, ω),
   /// at half the mode's speed, rolled out and its tracks checked at the real headings. nullopt
-  /// when the carrot is not behind the rover or the rollout is not clear.
-  std::optional<DriveCommand> ReverseAlongPath(const ModeInput& in,
-                                               const PurePursuitParams& pp) const;
+  /// when the carrot is not behind the rover or the rollout is not clear (with unknown_blocks:
+  /// or leaves observed ground).
+  std::optional<DriveCommand> ReverseAlongPath(const ModeInput& in, const PurePursuitParams& pp,
+                                               bool unknown_blocks = false,
+                                               const StraddleParams* tracks = nullptr) const;
+  /// The wheel tracks a retreat is checked with (CheckTracks + retreat_margin_m).
+  StraddleParams RetreatTracks() const;
   ReplanReason Trigger(const ModeInput& in, const PathState& state) const;
+  /// Plan if due, then follow the path (Step, less the map update and the retreat).
+  ModeOutput PlanAndFollow(const ModeInput& in);
+  /// Starts a retreat (retreat_m) if the mode has stood still with nothing to drive for
+  /// retreat_after_s, the trail is long enough and the place has retreats left.
+  bool StartRetreat(const ModeInput& in);
+  /// The retreat's command this tick: tail first along the trail (ReverseAlongPath) or, for a
+  /// rover facing the way back, pure pursuit along it, either rolled out and checked. nullopt
+  /// once the retreat's end is reached or no step is clear: the retreat is over.
+  std::optional<DriveCommand> RetreatCommand(const ModeInput& in);
+  /// Ends a retreat: no plan of its own, plan again at once, seeded.
+  void EndRetreat();
   /// The first leg of a seeded plan (a StartMotion), driven before pure pursuit takes over.
   struct LeadIn {
     StartMotion motion;
@@ -240,6 +278,11 @@ class GridMode final : public NavigationMode {
   bool seed_next_plan_{false};  ///< seed the next plan (if seeded_start allows it)
   std::optional<Eigen::Vector2d> seeded_place_W_;
   int seeded_here_{0};
+  std::optional<double> stalled_since_s_;  ///< standing with nothing to drive since
+  bool retreating_{false};                 ///< path_ is the trail back (retreat_m)
+  bool retreat_tail_first_{true};
+  std::optional<Eigen::Vector2d> retreat_place_W_;
+  int retreats_here_{0};
 };
 
 }  // namespace rover::nav

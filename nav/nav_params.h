@@ -9,6 +9,7 @@
 #include "nav/grid_mode.h"
 #include "nav/map_server.h"
 #include "nav/mode_manager.h"
+#include "nav/trail.h"
 #include "nav/validate.h"
 #include "nav/waypoints.h"
 
@@ -21,6 +22,7 @@ struct NavParams {
   ModeManagerParams manager;
   MapServerParams map_server;
   WaypointParams waypoints;
+  TrailParams trail;  ///< the way the rover came (GridModeParams::retreat_m)
 
   template <class A>
   void Serialize(A* a) {
@@ -30,6 +32,7 @@ struct NavParams {
     a->Visit("manager", &manager);
     a->Visit("map_server", &map_server);
     a->Visit("waypoints", &waypoints);
+    a->Visit("trail", &trail);
   }
   /// Names the full field path ("safe.astar.cost_weight: must be in [0, 100], got -1").
   void Validate() const {
@@ -39,6 +42,7 @@ struct NavParams {
     ValidateNested("manager", manager);
     ValidateNested("map_server", map_server);
     ValidateNested("waypoints", waypoints);
+    ValidateNested("trail", trail);
   }
 };
 

@@ -32,6 +32,9 @@ struct ModeInput {
   const GridMap* local_map{nullptr};
   bool local_map_updated{false};  ///< a new map since the last tick (replan triggers look then)
   bool replan_signal{false};      ///< the map server found the path in collision
+  /// The way the rover came, estimated positions loop-erased (nav/trail.h); the Navigator
+  /// fills it. Non-owning, valid for the call; nullptr = none.
+  const Path2* trail_W{nullptr};
 };
 
 /// Why a mode planned.

@@ -3,7 +3,7 @@
 namespace rover::nav {
 
 Navigator::Navigator(const NavParams& params)
-    : manager_(params.manager), active_(params.manager.initial_mode) {
+    : manager_(params.manager), active_(params.manager.initial_mode), trail_(params.trail) {
   params.Validate();
   modes_[0] = std::make_unique<EfficientMode>(params.efficient);
   modes_[1] = std::make_unique<GridMode>(Mode::kSafe, params.safe);
@@ -24,7 +24,10 @@ NavigatorOutput Navigator::Step(const ModeInput& in) {
     out.stopped = true;
     return out;
   }
-  out.mode_output = modes_[static_cast<int>(active_)]->Step(in);
+  trail_.Add(in.X_WR.translation());
+  ModeInput with_trail = in;
+  with_trail.trail_W = &trail_.points();
+  out.mode_output = modes_[static_cast<int>(active_)]->Step(with_trail);
   out.cmd = out.mode_output.cmd;
   out.event = manager_.OnPlanning(in.t_s, out.mode_output.has_own_plan, in.final_waypoint);
   out.skip_waypoint = out.event && out.event->reason == SwitchReason::kSkipWaypoint;

@@ -14,6 +14,7 @@
 #include "nav/mode_manager.h"
 #include "nav/nav_params.h"
 #include "nav/navigation_mode.h"
+#include "nav/trail.h"
 
 namespace rover::nav {
 
@@ -46,14 +47,18 @@ class Navigator {
     return manager_.OnClassification(t_s, terrain);
   }
 
-  /// One control tick: applies a pending mode switch (the new mode adopts the old path), steps
-  /// the active mode and reports its planning state to the manager.
+  /// The way the rover came (ModeInput::trail_W), across modes.
+  const Trail& trail() const { return trail_; }
+
+  /// One control tick: adds the pose to the trail, applies a pending mode switch (the new mode
+  /// adopts the old path), steps the active mode and reports its planning state to the manager.
   NavigatorOutput Step(const ModeInput& in);
 
  private:
   ModeManager manager_;
   std::array<std::unique_ptr<NavigationMode>, 3> modes_;
   Mode active_;
+  Trail trail_;
 };
 
 }  // namespace rover::nav

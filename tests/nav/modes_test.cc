@@ -414,3 +414,73 @@ TEST_CASE("Planning from the motions it can make, the rover turns, drives the le
   CHECK(count(run, "lead_in_turn") + count(run, "lead_in") + count(run, "lead_in_reverse") > 0);
   CHECK(on_rock_plain == 0);
 }
+
+namespace {
+// the default rover drives east toward a waypoint ringed by rock that it sees only 4 m off:
+// it goes round the ring looking for a way in and stands walled out with no path
+Run DriveToRingedGoal(double retreat_m, int* on_rock, std::vector<Eigen::Vector2d>* poses) {
+  World w(160, 0.25);
+  w.range_m = 4.0;
+  for (int iy = 0; iy < w.truth.size_y(); ++iy)
+    for (int ix = 0; ix < w.truth.size_x(); ++ix) {
+      const double r = (w.truth.CenterOf({ix, iy}) - Eigen::Vector2d(32, 20)).norm();
+      if (r > 2.0 && r < 3.5) w.truth.at("cost", {ix, iy}) = 100.0f;
+    }
+  NavParams p = DefaultRoverSafeParams();
+  p.manager.allow_escalation = false;
+  p.manager.escalation_timeout_s = 10.0;
+  p.safe.retreat_m = retreat_m;
+  p.safe.retreat_after_s = 3.0;
+  p.safe.max_retreats_here = 2;
+  p.safe.retreat_margin_m = 0.0;  // its path round the ring keeps only the planner margin
+  StraddleParams bare = p.safe.astar.straddle;
+  bare.margin_m = 0.0;
+  Navigator nav(p);
+  *on_rock = 0;
+  poses->assign(1, Eigen::Vector2d(4.0, 20.0));  // poses[i]: where tick i starts
+  return Drive(&nav, &w, MakePose2(4.0, 20.0, 0.0), {32.0, 20.0}, 300.0, {},
+               [&](const Eigen::Isometry2d& X) {
+                 *on_rock += !TracksClearAt(w.truth, "cost", bare, X);
+                 poses->push_back(X.translation());
+               });
+}
+}  // namespace
+
+TEST_CASE("Walled out where it stands, the rover retraces the way it came, twice at most") {
+  int on_rock = 0, on_rock_standing = 0;
+  std::vector<Eigen::Vector2d> poses, poses_standing;
+  const Run run = DriveToRingedGoal(4.0, &on_rock, &poses);
+  const Run standing = DriveToRingedGoal(0.0, &on_rock_standing, &poses_standing);
+  CHECK_FALSE(standing.reached);
+  CHECK(standing.stopped);
+  CHECK(std::count(standing.fallbacks.begin(), standing.fallbacks.end(), "retreat") == 0);
+  CHECK(on_rock_standing == 0);
+  // the same run up to the first stand; then two retreats of 4 m each, tail first, and it gives
+  // up (the manager stops the run 10 s after the last)
+  CHECK_FALSE(run.reached);
+  CHECK(run.stopped);
+  CHECK(on_rock == 0);
+  const auto first = std::find(run.fallbacks.begin(), run.fallbacks.end(), "retreat");
+  REQUIRE(first != run.fallbacks.end());
+  const std::size_t k = static_cast<std::size_t>(first - run.fallbacks.begin());
+  REQUIRE(poses.size() == run.fallbacks.size());
+  CHECK((poses[k] - standing.final_W).norm() < 0.05);
+  double retreated_m = 0.0;
+  int retreats = 0, backward = 0, ticks = 0;
+  for (std::size_t i = k; i + 1 < run.fallbacks.size(); ++i) {
+    if (run.fallbacks[i] != "retreat") continue;
+    retreats += run.fallbacks[i - 1] != "retreat";
+    ++ticks;
+    backward += run.speeds[i] < 0.0;
+    retreated_m += (poses[i + 1] - poses[i]).norm();
+  }
+  MESSAGE("stood at (" << standing.final_W.transpose() << "); retreated " << retreated_m << " m in "
+                       << retreats << " retreats to (" << run.final_W.transpose() << ")");
+  CHECK(retreats == 2);
+  CHECK(backward == ticks);
+  CHECK(retreated_m == doctest::Approx(2 * (4.0 - 0.3)).epsilon(0.04));  // each to 0.3 m of its end
+  // along the way it came: the end lies on the path driven before the first stand
+  double off_m = 1e9;
+  for (std::size_t i = 0; i < k; ++i) off_m = std::min(off_m, (poses[i] - run.final_W).norm());
+  CHECK(off_m < 0.3);
+}
