@@ -248,15 +248,7 @@ std::optional<DriveCommand> GridMode::RetreatCommand(const ModeInput& in) {
     // unobserved ground does not stop it: the wheels have just been there, and a mode switched
     // to on the way (its map just started) has not seen what lies behind
     const StraddleParams tracks = RetreatTracks();
-    const auto reverse = ReverseAlongPath(in, pp, /*unknown_blocks=*/false, &tracks);
-    if (!reverse) return std::nullopt;
-    const Eigen::Isometry2d X_turned = in.X_WR * Eigen::Rotation2Dd(std::numbers::pi);
-    PurePursuitParams arc = pp;
-    arc.rotate_min_angle_rad = 0.0;
-    arc.approach_distance_m = 0.0;
-    PurePursuitStep(X_turned, path_, 0.5 * params_.speed_mps, std::max(0.0, -in.speed_mps), arc,
-                    &pursuit_);  // advances the tracked segment
-    return reverse;
+    return ReverseAlongPath(in, pp, &tracks, &pursuit_);
   }
   // facing the way back: drive it nose first, arcs only
   PurePursuitParams arc = pp;
@@ -268,7 +260,7 @@ std::optional<DriveCommand> GridMode::RetreatCommand(const ModeInput& in) {
                                                  std::max(0.0, in.speed_mps), arc, &scratch);
   if (step.goal_reached || step.cmd.v_mps <= 0.0 ||
       std::abs(step.heading_error_rad) > 0.5 * std::numbers::pi ||
-      !PursuitClear(in, arc, nullptr, /*unknown_blocks=*/false, &retreat_tracks))
+      !PursuitClear(in, arc, nullptr, &retreat_tracks))
     return std::nullopt;
   pursuit_ = scratch;
   return step.cmd;
@@ -481,12 +473,11 @@ bool GridMode::TurnClear(const ModeInput& in, const DriveCommand& turn, double t
 }
 
 bool GridMode::PursuitClear(const ModeInput& in, const PurePursuitParams& pp,
-                            Eigen::Vector2d* blocking_W, bool unknown_blocks,
-                            const StraddleParams* tracks) const {
+                            Eigen::Vector2d* blocking_W, const StraddleParams* tracks) const {
   return PosesClear(*in.local_map, "cost", tracks ? *tracks : CheckTracks(), in.X_WR,
                     RolloutPursuit(in.X_WR, path_, params_.speed_mps, in.speed_mps, pp, pursuit_,
                                    params_.motion_check.horizon_s, params_.motion_check),
-                    blocking_W, unknown_blocks);
+                    blocking_W);
 }
 
 GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursuitOutput& pursuit,
@@ -644,8 +635,8 @@ GridMode::SafeChoice GridMode::Recover(const ModeInput& in, const PurePursuitPar
 
 std::optional<DriveCommand> GridMode::ReverseAlongPath(const ModeInput& in,
                                                        const PurePursuitParams& pp,
-                                                       bool unknown_blocks,
-                                                       const StraddleParams* tracks) const {
+                                                       const StraddleParams* tracks,
+                                                       PurePursuitState* advanced) const {
   const Eigen::Isometry2d X_turned = in.X_WR * Eigen::Rotation2Dd(std::numbers::pi);
   PurePursuitParams arc = pp;
   arc.rotate_min_angle_rad = 0.0;  // arcs only: a turn on the spot is what was refused
@@ -661,9 +652,9 @@ std::optional<DriveCommand> GridMode::ReverseAlongPath(const ModeInput& in,
       RolloutPursuit(X_turned, path_, speed, measured, arc, pursuit_,
                      params_.motion_check.horizon_s, params_.motion_check);
   for (auto& X : poses) X = X * Eigen::Rotation2Dd(std::numbers::pi);
-  if (!PosesClear(*in.local_map, "cost", tracks ? *tracks : CheckTracks(), in.X_WR, poses, nullptr,
-                  unknown_blocks))
+  if (!PosesClear(*in.local_map, "cost", tracks ? *tracks : CheckTracks(), in.X_WR, poses))
     return std::nullopt;
+  if (advanced) *advanced = scratch;
   DriveCommand cmd = step.cmd;
   cmd.v_mps = -step.cmd.v_mps;
   cmd.curvature_per_m = -step.cmd.curvature_per_m;  // ω / v with v reversed

@@ -209,7 +209,7 @@ class GridMode final : public NavigationMode {
                  Eigen::Vector2d* blocking_W = nullptr) const;
   /// PosesClear for pure pursuit with `pp` rolled out over motion_check.horizon_s.
   bool PursuitClear(const ModeInput& in, const PurePursuitParams& pp,
-                    Eigen::Vector2d* blocking_W = nullptr, bool unknown_blocks = false,
+                    Eigen::Vector2d* blocking_W = nullptr,
                     const StraddleParams* tracks = nullptr) const;
   /// SafeCommand's check of a driving command (check_drive).
   SafeChoice SafeDrive(const ModeInput& in, const PurePursuitOutput& pursuit,
@@ -224,11 +224,12 @@ class GridMode final : public NavigationMode {
   /// Pure pursuit of the path tail first, for a path that leads away behind the rover where the
   /// turn to face it is refused: the pursuit of a rover turned round (yaw + π), sent as (−v, ω),
   /// at half the mode's speed, rolled out and its tracks checked at the real headings. nullopt
-  /// when the carrot is not behind the rover or the rollout is not clear (with unknown_blocks:
-  /// or leaves observed ground).
+  /// when the carrot is not behind the rover or the rollout is not clear. `tracks`: what the
+  /// rollout is checked with (default CheckTracks); `advanced`, when given and a command is
+  /// returned, receives the pursuit state after this step.
   std::optional<DriveCommand> ReverseAlongPath(const ModeInput& in, const PurePursuitParams& pp,
-                                               bool unknown_blocks = false,
-                                               const StraddleParams* tracks = nullptr) const;
+                                               const StraddleParams* tracks = nullptr,
+                                               PurePursuitState* advanced = nullptr) const;
   /// The wheel tracks a retreat is checked with (CheckTracks + retreat_margin_m).
   StraddleParams RetreatTracks() const;
   ReplanReason Trigger(const ModeInput& in, const PathState& state) const;

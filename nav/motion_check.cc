@@ -113,8 +113,8 @@ std::vector<Eigen::Isometry2d> RolloutPursuit(const Eigen::Isometry2d& X_WR, con
 
 bool PosesClear(const GridMap& map, const std::string& layer, const StraddleParams& tracks,
                 const Eigen::Isometry2d& X_WR, const std::vector<Eigen::Isometry2d>& poses,
-                Eigen::Vector2d* blocking_W, bool unknown_blocks) {
-  return PosesClearFrom(map, layer, tracks, X_WR, poses, blocking_W, unknown_blocks, tracks);
+                Eigen::Vector2d* blocking_W) {
+  return PosesClearFrom(map, layer, tracks, X_WR, poses, blocking_W, false, tracks);
 }
 
 std::uint8_t BlockedTurnDirections(const GridMap& map, const std::string& layer,

@@ -87,10 +87,10 @@ std::vector<Eigen::Isometry2d> RolloutPursuit(const Eigen::Isometry2d& X_WR, con
                                               const MotionCheckParams& params);
 
 /// True when TracksClearAt holds at every pose of `poses` (see CommandClear for the start-pose
-/// exemption, blocking_W and unknown_blocks).
+/// exemption and for blocking_W).
 bool PosesClear(const GridMap& map, const std::string& layer, const StraddleParams& tracks,
                 const Eigen::Isometry2d& X_WR, const std::vector<Eigen::Isometry2d>& poses,
-                Eigen::Vector2d* blocking_W = nullptr, bool unknown_blocks = false);
+                Eigen::Vector2d* blocking_W = nullptr);
 
 /// The eight grid directions (bit k: k·45° counter-clockwise from +x) a rover at X_WR cannot
 /// turn to on the spot, the shorter way, without sweeping a track over a cell TracksClearAt
