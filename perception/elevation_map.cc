@@ -190,6 +190,14 @@ std::optional<float> ElevationMap::VarianceAt(const Eigen::Vector2d& p_W) const 
                            FloorDiv(p_W.y(), params_.resolution_m))];
 }
 
+std::optional<ElevationMap::Cell> ElevationMap::CellAt(long gx, long gy) const {
+  if (gx < origin_gx_ || gy < origin_gy_ || gx >= origin_gx_ + n_ || gy >= origin_gy_ + n_)
+    return std::nullopt;
+  const int slot = Slot(gx, gy);
+  if (std::isnan(height_m_[slot])) return std::nullopt;
+  return Cell{height_m_[slot], variance_m2_[slot]};
+}
+
 nav::GridMap ElevationMap::ToGridMap() const {
   nav::GridMap map(origin_W(), params_.resolution_m, n_, n_);
   map.AddLayer("elevation_m", nav::kNoData);

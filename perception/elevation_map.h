@@ -96,6 +96,13 @@ class ElevationMap {
   /// Height and variance at a world point; std::nullopt off the window or without data.
   std::optional<float> HeightAt(const Eigen::Vector2d& p_W) const;
   std::optional<float> VarianceAt(const Eigen::Vector2d& p_W) const;
+  /// Height and variance of the cell with global index (gx, gy) (the cell [gx, gx + 1) ×
+  /// [gy, gy + 1) × resolution_m); std::nullopt off the window or without data.
+  struct Cell {
+    float height_m;
+    float variance_m2;
+  };
+  std::optional<Cell> CellAt(long gx, long gy) const;
 
   /// The window as a GridMap with layers "elevation_m" (NaN = no data), "variance_m2" and
   /// "inpainted" (1 where a hole was filled, else 0).

@@ -1,0 +1,97 @@
+#pragma once
+/// Scan-to-map registration: the pose fix a rover takes from its own terrain map between drives,
+/// in the place of MER/MSL visual odometry. A new depth scan, placed in the world with the pose
+/// the odometry believes, is matched against the elevation map the earlier scans built; the
+/// horizontal shift, height shift and heading change that best lay it onto the map's surface is
+/// the odometry's error since those scans, and the pose estimate is corrected by it before the
+/// scan is fused (so the map and the pose stay consistent, and rocks mapped earlier stay where
+/// the rover now believes they are).
+///
+/// The match is a 2.5D point-to-surface least-squares problem in θ = (dx, dy, dz, dψ): a point p
+/// moves to p' = Rz(dψ)(p − c) + c + (dx, dy, dz) about the pivot c, and its residual is
+/// p'_z − h(p'_xy), h the map's height interpolated bilinearly. Gauss–Newton with Huber weights;
+/// points the map does not know well (no data, variance above max_variance_m2) or that lie far
+/// off its surface (a rock seen for the first time, the far side of an occlusion) are not used.
+/// The odometry's own uncertainty since the last fix enters as a Gaussian prior on θ, so a
+/// direction the terrain does not constrain (x and y on a flat plane, the heading in a straight
+/// furrow) keeps the odometry's value instead of drifting with the noise: the result is the MAP
+/// estimate, the same update an EKF would make with the registration as its measurement.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "perception/elevation_map.h"
+
+namespace rover::perception {
+
+struct ScanRegistrationParams {
+  bool enabled{true};         ///< the closed loop takes pose fixes from the conservative map
+  int max_points{3000};       ///< the scan is thinned evenly to at most this many, 50..1000000
+  int max_iterations{10};     ///< Gauss–Newton iterations, 1..100
+  double max_variance_m2{4e-4};  ///< only map cells known at least this well match, (0, 1] m²
+  double inlier_m{0.08};      ///< points farther off the surface than this do not match, (0, 2] m
+  double huber_m{0.015};      ///< residuals beyond this weigh as |r| (Huber), (0, 1] m
+  /// σ of one matched point's height residual (sensor noise, interpolation, the correlation of
+  /// neighbouring points), added to its cell's variance: weighs the scan against the prior,
+  /// (0, 1] m
+  double point_sigma_m{0.02};
+  int min_points{200};        ///< fewer matching points: no fix, 3..1000000
+  double max_correction_m{0.5};  ///< a larger horizontal correction is refused, (0, 100] m
+  double max_rms_m{0.04};  ///< a fix whose matched points sit farther off is refused, (0, 1] m
+  /// The prior: σ of the odometry's horizontal error since the last fix, σ_min + frac × distance.
+  double odometry_sigma_min_m{0.005};  ///< (0, 10] m
+  double odometry_sigma_frac{0.03};    ///< per metre driven since the last fix, [0, 1]
+  double yaw_sigma_rad{0.003};         ///< (0, 1] rad (the gyro drifts < 0.1° per 100 m)
+  double z_sigma_m{0.1};               ///< (0, 100] m
+
+  template <class A>
+  void Serialize(A* a) {
+    a->Visit("enabled", &enabled);
+    a->Visit("max_points", &max_points);
+    a->Visit("max_iterations", &max_iterations);
+    a->Visit("max_variance_m2", &max_variance_m2);
+    a->Visit("inlier_m", &inlier_m);
+    a->Visit("huber_m", &huber_m);
+    a->Visit("point_sigma_m", &point_sigma_m);
+    a->Visit("min_points", &min_points);
+    a->Visit("max_correction_m", &max_correction_m);
+    a->Visit("max_rms_m", &max_rms_m);
+    a->Visit("odometry_sigma_min_m", &odometry_sigma_min_m);
+    a->Visit("odometry_sigma_frac", &odometry_sigma_frac);
+    a->Visit("yaw_sigma_rad", &yaw_sigma_rad);
+    a->Visit("z_sigma_m", &z_sigma_m);
+  }
+  void Validate() const;  ///< throws std::invalid_argument naming the field
+};
+
+/// The correction θ = (dx, dy, dz, dψ) about a pivot, as a world-frame transform.
+struct PoseCorrection {
+  Eigen::Vector3d translation_m{0, 0, 0};
+  double yaw_rad{0.0};
+  Eigen::Vector3d pivot_W{0, 0, 0};
+  /// T with p' = T p: the rotation by yaw_rad about the vertical through the pivot, then the
+  /// translation. A pose is corrected as T * X_WR.
+  Eigen::Isometry3d Transform() const;
+};
+
+struct ScanRegistration {
+  bool accepted{false};
+  std::string reason;  ///< why it was refused ("" when accepted)
+  PoseCorrection correction;
+  /// Posterior information (inverse covariance) of θ, prior included.
+  Eigen::Matrix4d information{Eigen::Matrix4d::Zero()};
+  int points_used{0};       ///< matched points at the last iteration
+  int iterations{0};
+  double rms_before_m{0.0};  ///< weighted residual RMS of the matched points at θ = 0
+  double rms_after_m{0.0};
+};
+
+/// Registers world-frame points (placed with the believed pose) against the map, about pivot_W
+/// (the rover's believed position), with the odometry prior for `driven_since_fix_m` metres.
+/// Never throws on data: an empty map or scan is a refusal with a reason.
+ScanRegistration RegisterScan(const ElevationMap& map, const std::vector<Eigen::Vector3f>& points_W,
+                              const Eigen::Vector3d& pivot_W, double driven_since_fix_m,
+                              const ScanRegistrationParams& params);
+
+}  // namespace rover::perception
