@@ -14,6 +14,7 @@ void ScanRegistrationParams::Validate() const {
   nav::CheckRange("max_iterations", max_iterations, 1, 100);
   nav::CheckRange("max_variance_m2", max_variance_m2, 1e-12, 1.0);
   nav::CheckRange("inlier_m", inlier_m, 1e-4, 2.0);
+  nav::CheckRange("max_step_m", max_step_m, 1e-4, 10.0);
   nav::CheckRange("huber_m", huber_m, 1e-5, 1.0);
   nav::CheckRange("point_sigma_m", point_sigma_m, 1e-5, 1.0);
   nav::CheckRange("min_points", min_points, 3, 1000000);
@@ -23,11 +24,21 @@ void ScanRegistrationParams::Validate() const {
   nav::CheckRange("odometry_sigma_frac", odometry_sigma_frac, 0.0, 1.0);
   nav::CheckRange("yaw_sigma_rad", yaw_sigma_rad, 1e-6, 1.0);
   nav::CheckRange("z_sigma_m", z_sigma_m, 1e-6, 100.0);
+  nav::CheckRange("tilt_sigma_rad", tilt_sigma_rad, 1e-6, 1.0);
 }
+
+namespace {
+
+Eigen::Matrix3d Rotation(const Eigen::Vector3d& w) {
+  const double a = w.norm();
+  return a > 0.0 ? Eigen::AngleAxisd(a, w / a).toRotationMatrix() : Eigen::Matrix3d::Identity();
+}
+
+}  // namespace
 
 Eigen::Isometry3d PoseCorrection::Transform() const {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T.linear() = Rotation(rotation_rad);
   T.translation() = pivot_W - T.linear() * pivot_W + translation_m;
   return T;
 }
@@ -40,8 +51,9 @@ struct Surface {
 };
 
 // The map's surface at (x, y): bilinear between the four cell centres around it, all of which
-// must be known at least max_variance well.
-std::optional<Surface> SurfaceAt(const ElevationMap& map, double x, double y, double max_var) {
+// must be known at least max_var well and span at most max_step in height.
+std::optional<Surface> SurfaceAt(const ElevationMap& map, double x, double y, double max_var,
+                                 double max_step) {
   const double res = map.params().resolution_m;
   const double u = x / res - 0.5, v = y / res - 0.5;
   const double fu = std::floor(u), fv = std::floor(v);
@@ -56,6 +68,9 @@ std::optional<Surface> SurfaceAt(const ElevationMap& map, double x, double y, do
       z[dj][di] = c->height_m;
       var = std::max(var, static_cast<double>(c->variance_m2));
     }
+  const double lo = std::min({z[0][0], z[0][1], z[1][0], z[1][1]});
+  const double hi = std::max({z[0][0], z[0][1], z[1][0], z[1][1]});
+  if (hi - lo > max_step) return std::nullopt;
   Surface s;
   s.variance = var;
   s.h = (1 - b) * ((1 - a) * z[0][0] + a * z[0][1]) + b * ((1 - a) * z[1][0] + a * z[1][1]);
@@ -64,33 +79,36 @@ std::optional<Surface> SurfaceAt(const ElevationMap& map, double x, double y, do
   return s;
 }
 
+using Vector6d = Eigen::Matrix<double, 6, 1>;
+using Matrix6d = Eigen::Matrix<double, 6, 6>;
+
 struct Normal {
-  Eigen::Matrix4d H{Eigen::Matrix4d::Zero()};
-  Eigen::Vector4d g{Eigen::Vector4d::Zero()};
+  Matrix6d H{Matrix6d::Zero()};
+  Vector6d g{Vector6d::Zero()};
   double wr2{0.0}, w{0.0};
   int used{0};
 };
 
-// The normal equations of the points moved by θ about the pivot.
+// The normal equations of the points moved by θ = (t, ω) about the pivot.
 Normal Accumulate(const ElevationMap& map, const std::vector<Eigen::Vector3f>& points, int stride,
-                  const Eigen::Vector3d& c, const Eigen::Vector4d& theta,
-                  const ScanRegistrationParams& p) {
+                  const Eigen::Vector3d& c, const Vector6d& theta, const ScanRegistrationParams& p) {
   Normal n;
-  const double cy = std::cos(theta[3]), sy = std::sin(theta[3]);
+  const Eigen::Matrix3d R = Rotation(theta.tail<3>());
+  const Eigen::Vector3d t = theta.head<3>();
   for (std::size_t k = 0; k < points.size(); k += stride) {
     const Eigen::Vector3d pt = points[k].cast<double>();
     if (!pt.allFinite()) continue;
-    const double qx = cy * (pt.x() - c.x()) - sy * (pt.y() - c.y());
-    const double qy = sy * (pt.x() - c.x()) + cy * (pt.y() - c.y());
-    const double x = c.x() + qx + theta[0], y = c.y() + qy + theta[1];
-    const double z = pt.z() + theta[2];
-    const auto s = SurfaceAt(map, x, y, p.max_variance_m2);
+    const Eigen::Vector3d q = R * (pt - c);
+    const Eigen::Vector3d moved = c + q + t;
+    const auto s = SurfaceAt(map, moved.x(), moved.y(), p.max_variance_m2, p.max_step_m);
     if (!s) continue;
-    const double r = z - s->h;
+    const double r = moved.z() - s->h;
     if (std::abs(r) > p.inlier_m) continue;
     const double huber = std::abs(r) <= p.huber_m ? 1.0 : p.huber_m / std::abs(r);
     const double w = huber / (p.point_sigma_m * p.point_sigma_m + s->variance);
-    const Eigen::Vector4d J(-s->hx, -s->hy, 1.0, -(s->hx * -qy + s->hy * qx));
+    const Eigen::Vector3d normal(-s->hx, -s->hy, 1.0);
+    Vector6d J;
+    J << normal, q.cross(normal);
     n.H.noalias() += w * J * J.transpose();
     n.g.noalias() += w * r * J;
     n.wr2 += huber * r * r;
@@ -110,30 +128,30 @@ ScanRegistration RegisterScan(const ElevationMap& map, const std::vector<Eigen::
   const int stride = std::max<int>(
       1, static_cast<int>((points_W.size() + p.max_points - 1) / std::max(1, p.max_points)));
   const double sxy = p.odometry_sigma_min_m + p.odometry_sigma_frac * std::max(0.0, driven_since_fix_m);
-  Eigen::Matrix4d prior = Eigen::Matrix4d::Zero();
-  prior.diagonal() << 1.0 / (sxy * sxy), 1.0 / (sxy * sxy), 1.0 / (p.z_sigma_m * p.z_sigma_m),
-      1.0 / (p.yaw_sigma_rad * p.yaw_sigma_rad);
-  Eigen::Vector4d theta = Eigen::Vector4d::Zero();
+  const auto inv2 = [](double sigma) { return 1.0 / (sigma * sigma); };
+  Matrix6d prior = Matrix6d::Zero();
+  prior.diagonal() << inv2(sxy), inv2(sxy), inv2(p.z_sigma_m), inv2(p.tilt_sigma_rad),
+      inv2(p.tilt_sigma_rad), inv2(p.yaw_sigma_rad);
+  Vector6d theta = Vector6d::Zero();
   Normal n;
   for (int it = 0; it < p.max_iterations; ++it) {
     n = Accumulate(map, points_W, stride, pivot_W, theta, p);
     if (it == 0) out.rms_before_m = n.w > 0 ? std::sqrt(n.wr2 / n.w) : 0.0;
     if (n.used < p.min_points) break;
-    const Eigen::Matrix4d H = n.H + prior;
-    const Eigen::Vector4d g = n.g + prior * theta;
-    const Eigen::Vector4d step = -H.ldlt().solve(g);
+    const Matrix6d H = n.H + prior;
+    const Vector6d g = n.g + prior * theta;
+    const Vector6d step = -H.ldlt().solve(g);
     if (!step.allFinite()) break;
     theta += step;
     out.iterations = it + 1;
-    if (step.head<2>().norm() < 1e-4 && std::abs(step[2]) < 1e-4 && std::abs(step[3]) < 1e-5)
-      break;
+    if (step.head<3>().norm() < 1e-4 && step.tail<3>().norm() < 1e-5) break;
   }
   n = Accumulate(map, points_W, stride, pivot_W, theta, p);
   out.points_used = n.used;
   out.rms_after_m = n.w > 0 ? std::sqrt(n.wr2 / n.w) : 0.0;
   out.information = n.H + prior;
   out.correction.translation_m = theta.head<3>();
-  out.correction.yaw_rad = theta[3];
+  out.correction.rotation_rad = theta.tail<3>();
   if (n.used < p.min_points) {
     out.reason = "too few points on known map cells (" + std::to_string(n.used) + " < " +
                  std::to_string(p.min_points) + ")";
@@ -144,8 +162,22 @@ ScanRegistration RegisterScan(const ElevationMap& map, const std::vector<Eigen::
   } else {
     out.accepted = true;
   }
-  if (!out.accepted) out.correction = PoseCorrection{{0, 0, 0}, 0.0, pivot_W};
+  if (!out.accepted) out.correction = PoseCorrection{{0, 0, 0}, {0, 0, 0}, pivot_W};
   return out;
+}
+
+ScanRegistration RegisterCloud(const ElevationMap& map, const std::vector<Eigen::Vector3f>& points_L,
+                               const Eigen::Isometry3d& X_WL, const Eigen::Vector3d& pivot_W,
+                               double driven_since_fix_m, const ScanRegistrationParams& params) {
+  const double r_min = map.params().min_range_m, r_max = map.params().max_range_m;
+  std::vector<Eigen::Vector3f> points_W;
+  points_W.reserve(points_L.size());
+  for (const auto& q : points_L) {
+    const Eigen::Vector3d p = q.cast<double>();
+    const double r = p.norm();
+    if (r >= r_min && r <= r_max) points_W.push_back((X_WL * p).cast<float>());
+  }
+  return RegisterScan(map, points_W, pivot_W, driven_since_fix_m, params);
 }
 
 }  // namespace rover::perception

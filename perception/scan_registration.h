@@ -7,9 +7,13 @@
 /// scan is fused (so the map and the pose stay consistent, and rocks mapped earlier stay where
 /// the rover now believes they are).
 ///
-/// The match is a 2.5D point-to-surface least-squares problem in θ = (dx, dy, dz, dψ): a point p
-/// moves to p' = Rz(dψ)(p − c) + c + (dx, dy, dz) about the pivot c, and its residual is
-/// p'_z − h(p'_xy), h the map's height interpolated bilinearly. Gauss–Newton with Huber weights;
+/// The match is a 2.5D point-to-surface least-squares problem in the six degrees of freedom
+/// θ = (t, ω): a point p moves to p' = R(ω)(p − c) + c + t about the pivot c (R(ω) the rotation
+/// by |ω| about ω), and its residual is p'_z − h(p'_xy), h the map's height interpolated
+/// bilinearly; with n = (−∂h/∂x, −∂h/∂y, 1) its Jacobian is (n, q × n), q = p' − c − t, the
+/// point-to-plane form. Roll and pitch are in it because the IMU's attitude is off by a few
+/// tenths of a degree on rough ground, which tilts a 10 m scan by centimetres: a heading-and-
+/// translation-only match would turn that tilt into a heading error. Gauss–Newton, Huber weights;
 /// points the map does not know well (no data, variance above max_variance_m2) or that lie far
 /// off its surface (a rock seen for the first time, the far side of an occlusion) are not used.
 /// The odometry's own uncertainty since the last fix enters as a Gaussian prior on θ, so a
@@ -31,6 +35,11 @@ struct ScanRegistrationParams {
   int max_iterations{10};     ///< Gauss–Newton iterations, 1..100
   double max_variance_m2{4e-4};  ///< only map cells known at least this well match, (0, 1] m²
   double inlier_m{0.08};      ///< points farther off the surface than this do not match, (0, 2] m
+  /// A point whose four surrounding cells span more height than this lies on an edge (a rock's
+  /// side, a step): its height depends on where the sensor saw the edge from, so it does not
+  /// match, (0, 10] m. `rover bench pose` (challenging, 2 seeds, 80 m): 0.05 leaves 0.09 m of
+  /// drift per 100 m, 0.1 leaves 0.67 m
+  double max_step_m{0.05};
   double huber_m{0.015};      ///< residuals beyond this weigh as |r| (Huber), (0, 1] m
   /// σ of one matched point's height residual (sensor noise, interpolation, the correlation of
   /// neighbouring points), added to its cell's variance: weighs the scan against the prior,
@@ -42,7 +51,10 @@ struct ScanRegistrationParams {
   /// The prior: σ of the odometry's horizontal error since the last fix, σ_min + frac × distance.
   double odometry_sigma_min_m{0.005};  ///< (0, 10] m
   double odometry_sigma_frac{0.03};    ///< per metre driven since the last fix, [0, 1]
-  double yaw_sigma_rad{0.003};         ///< (0, 1] rad (the gyro drifts < 0.1° per 100 m)
+  /// (0, 1] rad: the gyro drifts < 0.1° per 100 m, so the heading is held close (`rover bench
+  /// pose`: 0.003 let the scans' own misfit turn the heading by 0.4–1.1° over 80 m)
+  double yaw_sigma_rad{3e-4};
+  double tilt_sigma_rad{0.01};  ///< roll and pitch, (0, 1] rad (the IMU's tilt is off ≤ 1°)
   double z_sigma_m{0.1};               ///< (0, 100] m
 
   template <class A>
@@ -52,6 +64,7 @@ struct ScanRegistrationParams {
     a->Visit("max_iterations", &max_iterations);
     a->Visit("max_variance_m2", &max_variance_m2);
     a->Visit("inlier_m", &inlier_m);
+    a->Visit("max_step_m", &max_step_m);
     a->Visit("huber_m", &huber_m);
     a->Visit("point_sigma_m", &point_sigma_m);
     a->Visit("min_points", &min_points);
@@ -60,18 +73,19 @@ struct ScanRegistrationParams {
     a->Visit("odometry_sigma_min_m", &odometry_sigma_min_m);
     a->Visit("odometry_sigma_frac", &odometry_sigma_frac);
     a->Visit("yaw_sigma_rad", &yaw_sigma_rad);
+    a->Visit("tilt_sigma_rad", &tilt_sigma_rad);
     a->Visit("z_sigma_m", &z_sigma_m);
   }
   void Validate() const;  ///< throws std::invalid_argument naming the field
 };
 
-/// The correction θ = (dx, dy, dz, dψ) about a pivot, as a world-frame transform.
+/// The correction θ = (t, ω) about a pivot, as a world-frame transform.
 struct PoseCorrection {
   Eigen::Vector3d translation_m{0, 0, 0};
-  double yaw_rad{0.0};
+  Eigen::Vector3d rotation_rad{0, 0, 0};  ///< axis × angle; z is the heading change
   Eigen::Vector3d pivot_W{0, 0, 0};
-  /// T with p' = T p: the rotation by yaw_rad about the vertical through the pivot, then the
-  /// translation. A pose is corrected as T * X_WR.
+  /// T with p' = T p: the rotation about the pivot, then the translation. A pose is corrected
+  /// as T * X_WR.
   Eigen::Isometry3d Transform() const;
 };
 
@@ -79,8 +93,8 @@ struct ScanRegistration {
   bool accepted{false};
   std::string reason;  ///< why it was refused ("" when accepted)
   PoseCorrection correction;
-  /// Posterior information (inverse covariance) of θ, prior included.
-  Eigen::Matrix4d information{Eigen::Matrix4d::Zero()};
+  /// Posterior information (inverse covariance) of θ = (t, ω), prior included.
+  Eigen::Matrix<double, 6, 6> information{Eigen::Matrix<double, 6, 6>::Zero()};
   int points_used{0};       ///< matched points at the last iteration
   int iterations{0};
   double rms_before_m{0.0};  ///< weighted residual RMS of the matched points at θ = 0
@@ -93,5 +107,11 @@ struct ScanRegistration {
 ScanRegistration RegisterScan(const ElevationMap& map, const std::vector<Eigen::Vector3f>& points_W,
                               const Eigen::Vector3d& pivot_W, double driven_since_fix_m,
                               const ScanRegistrationParams& params);
+
+/// The same for a sensor-frame cloud taken from the believed sensor pose X_WL; the points the
+/// map would not fuse (closer than its min_range_m, farther than its max_range_m) are left out.
+ScanRegistration RegisterCloud(const ElevationMap& map, const std::vector<Eigen::Vector3f>& points_L,
+                               const Eigen::Isometry3d& X_WL, const Eigen::Vector3d& pivot_W,
+                               double driven_since_fix_m, const ScanRegistrationParams& params);
 
 }  // namespace rover::perception

@@ -26,6 +26,12 @@ PoseEstimator::PoseEstimator(const RoverModel& model, const Eigen::Isometry3d& X
   estimate_.X_WR = X_WR0;
 }
 
+void PoseEstimator::Correct(const Eigen::Isometry3d& T_W) {
+  estimate_.X_WR = T_W * estimate_.X_WR;
+  const Eigen::Quaterniond q(estimate_.X_WR.linear());
+  estimate_.X_WR.linear() = q.normalized().toRotationMatrix();
+}
+
 void PoseEstimator::Update(const ImuSample& imu, const WheelEncoders& encoders, double dt_s,
                            std::mt19937_64& rng) {
   std::normal_distribution<double> n(0.0, 1.0);

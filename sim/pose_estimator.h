@@ -49,6 +49,9 @@ class PoseEstimator {
   void Update(const ImuSample& imu, const WheelEncoders& encoders, double dt_s,
               std::mt19937_64& rng);
   const PoseEstimate& estimate() const { return estimate_; }
+  /// Takes a pose fix (a map registration, visual odometry): the estimated pose becomes
+  /// T_W * X_WR, T_W a world-frame correction; velocity and distance are unchanged.
+  void Correct(const Eigen::Isometry3d& T_W);
 
  private:
   RoverModel model_;

@@ -59,6 +59,8 @@ class RoverSim {
   const World& world() const { return world_; }
   const RoverState& truth() const { return world_.state(); }
   const PoseEstimate& estimate() const { return estimator_.estimate(); }
+  /// A pose fix from outside the simulator (map registration): see PoseEstimator::Correct.
+  void CorrectEstimate(const Eigen::Isometry3d& T_W) { estimator_.Correct(T_W); }
   const ImuSample& last_imu() const { return last_imu_; }
   const SafetyMonitor& safety() const { return safety_; }
   const EnergyMeter& energy() const { return energy_; }

@@ -22,6 +22,7 @@ int BenchRender(const std::vector<std::string>& args);   // tools/bench_render.c
 int BenchPerception(const std::vector<std::string>& args);  // tools/bench_perception.cc
 int BenchSim(const std::vector<std::string>& args);      // tools/bench_sim.cc
 int BenchLoop(const std::vector<std::string>& args);     // tools/bench_loop.cc
+int BenchPose(const std::vector<std::string>& args);     // tools/bench_pose.cc
 
 /// Every benchmark (defined in cmd_bench.cc).
 const std::vector<Bench>& Benches();

@@ -17,6 +17,8 @@ const std::vector<Bench>& Benches() {
        BenchLoop},
       {"nav", "A* on 200², 400², 2000² cost grids; B-spline, smoothing, pure pursuit", BenchNav},
       {"render", "camera frame time (640×480, shadows) on the mixed scene", BenchRender},
+      {"pose", "localisation drift with and without scan-to-map fixes (rocky, challenging)",
+       BenchPose},
       {"perception", "obstacle map (vs naive OctoMap), elevation map, costmap update times", BenchPerception},
   };
   return benches;

@@ -20,6 +20,7 @@
 #include "nav/validate.h"
 #include "nav/waypoints.h"
 #include "perception/elevation_map.h"
+#include "perception/scan_registration.h"
 #include "perception/image/image_classifier.h"
 #include "perception/octomap/obstacle_mapper.h"
 #include "perception/oracle_classifier.h"
@@ -80,6 +81,7 @@ struct RunConfig {
   perception::ObstacleMapParams obstacle_map;
   perception::ElevationMapParams elevation_map;
   perception::TraversabilityCostParams cost;
+  perception::ScanRegistrationParams registration;
 
   template <class A>
   void Serialize(A* a) {
@@ -88,6 +90,7 @@ struct RunConfig {
     a->Visit("obstacle_map", &obstacle_map);
     a->Visit("elevation_map", &elevation_map);
     a->Visit("cost", &cost);
+    a->Visit("registration", &registration);
   }
   void Validate() const {
     nav::ValidateNested("runner", runner);
@@ -95,6 +98,7 @@ struct RunConfig {
     nav::ValidateNested("obstacle_map", obstacle_map);
     nav::ValidateNested("elevation_map", elevation_map);
     nav::ValidateNested("cost", cost);
+    nav::ValidateNested("registration", registration);
   }
 };
 
@@ -366,6 +370,32 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
     map->MoveTo(est.X_WR.translation().head<2>());
     map->Update(HitPoints(depth.cloud), BelievedSensorPose(truth.X_WR, est.X_WR, depth.cloud.X_WL));
   };
+  // the conservative map's scan: first laid onto the map the earlier scans built, and the pose
+  // estimate corrected by the misfit (the rover's visual-odometry fix), then fused
+  double distance_at_last_scan = 0.0;
+  auto register_and_fuse = [&](double t, const sim::RoverState& truth,
+                               const sim::PoseEstimate& est) {
+    const sim::DepthImage depth =
+        sim::RenderDepth(rsim.world(), depth_camera, truth.X_WR, t, sensor_rng);
+    const std::vector<Eigen::Vector3f> points_L = HitPoints(depth.cloud);
+    const Eigen::Isometry3d X_RL = truth.X_WR.inverse() * depth.cloud.X_WL;
+    if (cfg.registration.enabled && !pose_truth) {
+      // est is the estimator's own estimate: the fix corrects it in place
+      const perception::ScanRegistration reg = perception::RegisterCloud(
+          elevation, points_L, est.X_WR * X_RL, est.X_WR.translation(),
+          est.distance_m - distance_at_last_scan, cfg.registration);
+      if (reg.accepted) {
+        rsim.CorrectEstimate(reg.correction.Transform());
+        ++m.pose_fixes;
+        m.pose_fix_total_m += reg.correction.translation_m.head<2>().norm();
+      } else if (reg.points_used > 0) {
+        ++m.pose_fixes_refused;  // an empty map (the first scan) is no refusal
+      }
+    }
+    distance_at_last_scan = est.distance_m;
+    elevation.MoveTo(est.X_WR.translation().head<2>());
+    elevation.Update(points_L, est.X_WR * X_RL);
+  };
   auto record_switch = [&](double t, const nav::ModeEvent& ev) {
     ++m.mode_switches;
     event(t, "mode_switch",
@@ -402,7 +432,7 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
     }
     const sim::PoseEstimate& est = pose_truth ? truth_pose : rsim.estimate();
     const Eigen::Vector2d p_true = truth.X_WR.translation().head<2>();
-    const Eigen::Vector2d p_est = est.X_WR.translation().head<2>();
+    Eigen::Vector2d p_est = est.X_WR.translation().head<2>();
     const nav::Mode mode = navigator.active_mode();
 
     // hazards from the simulation
@@ -487,7 +517,7 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
     }
     if (mode == nav::Mode::kConservative && t + 1e-9 >= next_elevation_s) {
       const auto depth0 = Clock::now();
-      fuse_depth(&elevation, t, truth, est);
+      register_and_fuse(t, truth, est);
       const auto cost0 = Clock::now();
       prof.depth_s += seconds_since(depth0);
       const nav::GridMap cost =
@@ -497,6 +527,11 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
       next_elevation_s = t + 1.0 / rp.elevation_map_rate_hz;
       local_updated = true;
     }
+
+    // a pose fix may have moved the estimate; the metrics compare what navigation now sees
+    p_est = est.X_WR.translation().head<2>();
+    m.pose_error_final_m = (p_est - p_true).norm();
+    m.pose_error_max_m = std::max(m.pose_error_max_m, m.pose_error_final_m);
 
     // classification: requested at its rate from the camera, applied after its latency
     if (multi && !pending && navigator.manager().ClassificationDue(t)) {

@@ -99,6 +99,12 @@ struct RunMetrics {
   int hazards{0};  ///< hazard events of every kind
   int rock_strikes{0};
   double min_rock_clearance_m{0.0};  ///< closest approach of the rover footprint to a rock (true)
+  // localisation: the pose navigation saw against the truth (horizontal)
+  int pose_fixes{0};             ///< scan-to-map registrations taken (perception/scan_registration.h)
+  int pose_fixes_refused{0};     ///< registrations refused (too few points, too large, misfit)
+  double pose_fix_total_m{0.0};  ///< sum of the horizontal corrections taken
+  double pose_error_max_m{0.0};  ///< largest |estimated − true| position over the run
+  double pose_error_final_m{0.0};
   // classification
   int classifier_calls{0};
   int classifier_failures{0};
@@ -137,6 +143,11 @@ struct RunMetrics {
     a->Visit("hazards", &hazards);
     a->Visit("rock_strikes", &rock_strikes);
     a->Visit("min_rock_clearance_m", &min_rock_clearance_m);
+    a->Visit("pose_fixes", &pose_fixes);
+    a->Visit("pose_fixes_refused", &pose_fixes_refused);
+    a->Visit("pose_fix_total_m", &pose_fix_total_m);
+    a->Visit("pose_error_max_m", &pose_error_max_m);
+    a->Visit("pose_error_final_m", &pose_error_final_m);
     a->Visit("classifier_calls", &classifier_calls);
     a->Visit("classifier_failures", &classifier_failures);
     a->Visit("classifier_latency_mean_s", &classifier_latency_mean_s);

@@ -70,11 +70,12 @@ TEST_CASE("A scan over rocks placed with a 14 cm, 0.6 degree odometry error is l
   ScanRegistrationParams p;
   p.odometry_sigma_min_m = 0.2;  // a prior loose enough not to hold the solution back
   p.yaw_sigma_rad = 0.05;
+  p.max_step_m = 1.0;  // exact data: the rocks' edges are where the map has them
   const ScanRegistration r = RegisterScan(map, Believed(truth, E), {0.0, 0.0, 0.5}, 0.0, p);
   REQUIRE(r.accepted);
   CHECK(r.reason.empty());
   CHECK(ResidualError(r, E) < 0.01);
-  CHECK(r.correction.yaw_rad == doctest::Approx(-0.01).epsilon(0.05));
+  CHECK(r.correction.rotation_rad.z() == doctest::Approx(-0.01).epsilon(0.05));
   CHECK(r.rms_after_m < 0.2 * r.rms_before_m);
   CHECK(r.points_used >= p.min_points);
   CHECK(r.iterations >= 2);
@@ -89,7 +90,7 @@ TEST_CASE("On a level plane the fix corrects the height and keeps the odometry's
   REQUIRE(r.accepted);
   CHECK(r.correction.translation_m.z() == doctest::Approx(-0.02).epsilon(0.01));
   CHECK(r.correction.translation_m.head<2>().norm() < 1e-3);
-  CHECK(std::abs(r.correction.yaw_rad) < 1e-4);
+  CHECK(std::abs(r.correction.rotation_rad.z()) < 1e-4);
   // the information says so: the height is known to the millimetre, x not beyond the prior
   CHECK(r.information(2, 2) > 1e6);  // thousands of points at σ 2 cm
   const double prior_xy = 1.0 / std::pow(0.005 + 0.03 * 10.0, 2);
@@ -107,6 +108,7 @@ TEST_CASE("A rock the map has not seen yet does not pull the fix") {
   ScanRegistrationParams p;
   p.odometry_sigma_min_m = 0.2;
   p.yaw_sigma_rad = 0.05;
+  p.max_step_m = 1.0;  // exact data: the rocks' edges are where the map has them
   const ScanRegistration r = RegisterScan(map, Believed(truth, E), {0.0, 0.0, 0.5}, 0.0, p);
   REQUIRE(r.accepted);
   CHECK(ResidualError(r, E) < 0.01);

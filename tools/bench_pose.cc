@@ -1,0 +1,198 @@
+// `rover bench pose`: how far the pose navigation sees drifts from the truth, with and without
+// the conservative mode's scan-to-map fixes (perception/scan_registration.h). The rover drives
+// a weaving open-loop command on a scene at the conservative speed, mapping the ground with its
+// depth camera at the elevation map's rate; one pass trusts the odometry, the other corrects
+// the estimate by each scan's registration before fusing it. The commands do not depend on the
+// estimate, so both passes drive the same true path and differ only in what they believe.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "nav/io/json_archive.h"
+#include "perception/elevation_map.h"
+#include "perception/scan_registration.h"
+#include "sim/depth_camera.h"
+#include "sim/rover_sim.h"
+#include "tools/atomic_file.h"
+#include "tools/benches.h"
+#include "tools/cli.h"
+#include "tools/perception_setup.h"
+#include "tools/rover_model_io.h"
+#include "tools/scene_loader.h"
+
+namespace rover::tools {
+namespace {
+
+struct PassResult {
+  double distance_m{0}, final_error_m{0}, max_error_m{0}, heading_err_deg{0};
+  int fixes{0}, refused{0};
+  double fix_ms{0};  // mean wall time of one registration
+  bool stuck{false};
+};
+
+double YawOf(const Eigen::Isometry3d& X) {
+  const Eigen::Vector3d x = X.linear().col(0);
+  return std::atan2(x.y(), x.x());
+}
+
+PassResult DrivePass(const sim::TerrainModel& terrain, const sim::RoverModel& model,
+                     std::uint64_t seed, double seconds, double speed, bool fixes,
+                     const perception::ScanRegistrationParams& reg_params) {
+  sim::RoverSimParams sp;
+  sp.seed = seed;
+  sim::RoverSim rsim(terrain, model, sp, terrain.spec.start);
+  std::mt19937_64 sensor_rng(seed * 0x9E3779B97F4A7C15ull + 17);
+  perception::ElevationMap map({});
+  sim::DepthCameraSpec depth = model.depth_camera;
+  depth.max_range_m = std::min(depth.max_range_m, map.params().max_range_m);
+  PassResult r;
+  double next_scan = 0.0, distance_at_scan = 0.0, fix_s = 0.0;
+  Eigen::Vector2d last = rsim.truth().X_WR.translation().head<2>();
+  rsim.StepTo(1.0);
+  const double t_end = rsim.time_s() + seconds;
+  while (rsim.time_s() < t_end) {
+    const double t = rsim.time_s();
+    // weaving: ±0.1 rad/s, the sign changing every 20 s
+    const double w = std::cos(2.0 * M_PI * t / 40.0) >= 0.0 ? 0.1 : -0.1;
+    rsim.SetCommand({speed, w});
+    if (rsim.StepTo(t + 0.1) != sim::StepStatus::kOk) break;
+    const sim::RoverState& truth = rsim.truth();
+    const Eigen::Vector2d p = truth.X_WR.translation().head<2>();
+    r.distance_m += (p - last).norm();
+    last = p;
+    if (rsim.time_s() + 1e-9 >= next_scan) {
+      next_scan = rsim.time_s() + 2.0;  // the conservative map's 0.5 Hz
+      const sim::DepthImage image =
+          sim::RenderDepth(rsim.world(), depth, truth.X_WR, rsim.time_s(), sensor_rng);
+      const std::vector<Eigen::Vector3f> points_L = HitPoints(image.cloud);
+      const Eigen::Isometry3d X_RL = truth.X_WR.inverse() * image.cloud.X_WL;
+      const sim::PoseEstimate& est = rsim.estimate();
+      if (fixes) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const perception::ScanRegistration reg =
+            perception::RegisterCloud(map, points_L, est.X_WR * X_RL, est.X_WR.translation(),
+                                      est.distance_m - distance_at_scan, reg_params);
+        fix_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (reg.accepted) {
+          rsim.CorrectEstimate(reg.correction.Transform());
+          ++r.fixes;
+        } else if (reg.points_used > 0) {
+          ++r.refused;
+        }
+      }
+      distance_at_scan = est.distance_m;
+      map.MoveTo(est.X_WR.translation().head<2>());
+      map.Update(points_L, est.X_WR * X_RL);
+    }
+    const double err = (rsim.estimate().X_WR.translation() - truth.X_WR.translation()).head<2>().norm();
+    r.max_error_m = std::max(r.max_error_m, err);
+    r.final_error_m = err;
+  }
+  const double dyaw = YawOf(rsim.estimate().X_WR) - YawOf(rsim.truth().X_WR);
+  r.heading_err_deg = std::abs(std::atan2(std::sin(dyaw), std::cos(dyaw))) * 180.0 / M_PI;
+  r.stuck = r.distance_m < 0.5 * speed * seconds;
+  const int attempts = r.fixes + r.refused;
+  r.fix_ms = attempts > 0 ? 1e3 * fix_s / attempts : 0.0;
+  return r;
+}
+
+std::vector<std::string> Split(const std::string& s) {
+  std::vector<std::string> out;
+  std::size_t a = 0;
+  while (a <= s.size()) {
+    const std::size_t b = std::min(s.find(',', a), s.size());
+    if (b > a) out.push_back(s.substr(a, b - a));
+    a = b + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
+int BenchPose(const std::vector<std::string>& args) {
+  const ParsedArgs a =
+      ParseArgs(args, {{"--scenes"}, {"--seeds"}, {"--seconds"}, {"--speed"}, {"--registration"}, {"--json"}});
+  if (a.help()) {
+    std::printf(
+        "usage: rover bench pose [--scenes A,B,...] [--seeds N] [--seconds S] [--speed V]\n"
+        "                        [--registration FILE] [--json FILE]\n\n"
+        "Localisation drift: the rover weaves open loop (V m/s, default 0.3, ±0.1 rad/s) for S\n"
+        "simulated seconds (default 300) from each scene's start (default rocky,challenging),\n"
+        "depth scans at 0.5 Hz fused into an elevation map; once trusting IMU + wheel odometry,\n"
+        "once taking the scan-to-map fixes. Prints |estimated - true| position at the end and\n"
+        "its maximum, per 100 m driven, the heading error, the fixes taken and refused and the\n"
+        "time of one registration, averaged over seeds 1..N (default 2). --registration FILE:\n"
+        "the registration parameters (JSON, the runner config's \"registration\" object).\n\n"
+        "example:\n  rover bench pose --scenes challenging --seeds 3 --json /tmp/bench_pose.json\n");
+    return kExitOk;
+  }
+  const std::vector<std::string> scenes = Split(a.GetOr("--scenes", "rocky,challenging"));
+  if (scenes.empty()) throw UsageError("--scenes: give at least one scene");
+  const int seeds = a.GetInt("--seeds", 2);
+  if (seeds < 1 || seeds > 100) throw UsageError("--seeds: must be in [1, 100]");
+  const double seconds = a.GetDouble("--seconds", 300.0);
+  if (!(seconds >= 10.0 && seconds <= 36000.0)) throw UsageError("--seconds: must be in [10, 36000]");
+  const double speed = a.GetDouble("--speed", 0.3);
+  if (!(speed > 0.0 && speed <= 2.0)) throw UsageError("--speed: must be in (0, 2] m/s");
+  const sim::RoverModel model = LoadRoverModel("default");
+  const perception::ScanRegistrationParams reg_params =
+      a.Get("--registration")
+          ? nav::io::LoadJsonFile<perception::ScanRegistrationParams>(*a.Get("--registration"))
+          : perception::ScanRegistrationParams{};
+
+  nlohmann::json rows = nlohmann::json::array();
+  std::printf("pose drift, %.2f m/s weaving for %.0f s, seeds 1..%d (mean over seeds):\n", speed,
+              seconds, seeds);
+  std::printf("  %-14s %-10s %9s %16s %14s %12s %7s %8s %9s\n", "scene", "pose", "driven m",
+              "final m/100 m", "max m/100 m", "heading deg", "fixes", "refused", "ms/fix");
+  for (const std::string& scene : scenes) {
+    const sim::TerrainModel terrain = LoadTerrain(scene);
+    for (const bool fixes : {false, true}) {
+      PassResult mean;
+      int stuck = 0;
+      for (int seed = 1; seed <= seeds; ++seed) {
+        const PassResult r = DrivePass(terrain, model, static_cast<std::uint64_t>(seed), seconds,
+                                       speed, fixes, reg_params);
+        const double per100 = 100.0 / std::max(r.distance_m, 1.0);
+        mean.distance_m += r.distance_m / seeds;
+        mean.final_error_m += r.final_error_m * per100 / seeds;
+        mean.max_error_m += r.max_error_m * per100 / seeds;
+        mean.heading_err_deg += r.heading_err_deg / seeds;
+        mean.fixes += r.fixes;
+        mean.refused += r.refused;
+        mean.fix_ms += r.fix_ms / seeds;
+        stuck += r.stuck ? 1 : 0;
+      }
+      const char* pose = fixes ? "scan fixes" : "odometry";
+      std::printf("  %-14s %-10s %9.1f %16.3f %14.3f %12.3f %7d %8d %9.2f%s\n", scene.c_str(),
+                  pose, mean.distance_m, mean.final_error_m, mean.max_error_m,
+                  mean.heading_err_deg, mean.fixes, mean.refused, mean.fix_ms,
+                  stuck ? "  (a seed drove under half its distance)" : "");
+      rows.push_back({{"scene", scene},
+                      {"pose", fixes ? "scan_fixes" : "odometry"},
+                      {"driven_m", mean.distance_m},
+                      {"final_error_per_100m_m", mean.final_error_m},
+                      {"max_error_per_100m_m", mean.max_error_m},
+                      {"heading_error_deg", mean.heading_err_deg},
+                      {"fixes", mean.fixes},
+                      {"refused", mean.refused},
+                      {"ms_per_fix", mean.fix_ms},
+                      {"seeds_stuck", stuck}});
+    }
+  }
+  if (const auto path = a.Get("--json"))
+    WriteFileAtomic(*path, nlohmann::json{{"speed_mps", speed},
+                                          {"seconds", seconds},
+                                          {"seeds", seeds},
+                                          {"rows", rows}}
+                                   .dump(2) +
+                               "\n");
+  return kExitOk;
+}
+
+}  // namespace rover::tools
