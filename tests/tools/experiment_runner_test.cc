@@ -130,3 +130,30 @@ TEST_CASE("--save-plans writes what the planner saw at each replan, named in the
   CHECK(config["pose"] == "truth");
   fs::remove_all(dir);
 }
+
+TEST_CASE("the conservative mode corrects its pose from its own map and ends nearer the truth") {
+  const fs::path dir = TempDir("fixes");
+  std::string scene = Scene(false);  // the plain, rolling
+
+  const std::string flat = R"("height_variation_m": 0.05)";
+  scene.replace(scene.find(flat), flat.size(), R"("height_variation_m": 0.5, "base_frequency_per_m": 0.2, "octaves": 4)");
+  std::ofstream(dir / "scene.json") << scene;
+  std::ofstream(dir / "off.json") << R"({"registration": {"enabled": false}})";
+  tools::RunRequest req;
+  req.scene = (dir / "scene.json").string();
+  req.mode = "conservative";
+  req.out_dir = (dir / "fixes").string();
+  const tools::RunMetrics fixed = tools::RunTraverse(req);
+  req.config_path = (dir / "off.json").string();
+  req.out_dir = (dir / "odometry").string();
+  const tools::RunMetrics odometry = tools::RunTraverse(req);
+  CHECK(fixed.success);
+  CHECK(odometry.success);
+  CHECK(odometry.pose_fixes == 0);
+  // a scan every 2 s from the second on, nearly all taken
+  CHECK(fixed.pose_fixes >= 0.8 * (fixed.time_s / 2.0 - 1.0));
+  // on ground rolling in 5 m swells every scan constrains x and y: the fixed estimate stays
+  // within centimetres, odometry alone drifts by decimetres (slip on the slopes)
+  CHECK(fixed.pose_error_max_m < 0.25 * odometry.pose_error_max_m);
+  fs::remove_all(dir);
+}
