@@ -74,6 +74,10 @@ GridModeParams ConservativeModeDefaults() {
   p.exact_track_checks = false;
   p.astar.check_turn_sweep = false;
   p.motion_check.track_margin_m = p.astar.straddle.margin_m;
+  // with the pose fixed from the map (perception/scan_registration.h) the way back is where the
+  // map shows it: challenging conservative seeds 1-5 went 0/5 (three no-path stops at 21-24 m)
+  // to 3/5 with no hazard; without the fixes the same setting struck rocks 3 times
+  p.retreat_m = 4.0;
   return p;
 }
 

@@ -100,10 +100,10 @@ struct GridModeParams {
   /// off refused) for retreat_after_s, it retraces the way it came (ModeInput::trail_W, ground
   /// its wheels have just been on) for retreat_m, tail first (or nose first if it faces the way
   /// back), each step rolled out and checked, then plans again from there, seeded. 0..30 m;
-  /// 0 = off, the default: on mixed multi seeds 1-5, retreat_m 4 in the conservative mode took
-  /// the runs 149-478 m (mean 305) against 149-214 m (mean 181), no hazard, one reaching the
-  /// goal by its estimate; on challenging conservative it gave 3 rock strikes against 1, each
-  /// driving back over a rock mapped before the estimate drifted (0.5-1 m at 3 % of distance).
+  /// 0 = off, the safe mode's default (its no-plan escalates to the conservative mode); the
+  /// conservative mode retreats 4 m (ConservativeModeDefaults). Driving back over ground mapped
+  /// earlier needs the pose to agree with the map: on odometry alone (3 % slip on challenging
+  /// ground) challenging conservative struck rocks 3 times in 5 runs doing it.
   double retreat_m{0.0};
   double retreat_after_s{4.0};  ///< 0.1..600 s
   /// Extra clearance the retreat's checks keep, 0..2 m: it drives back over ground mapped a
