@@ -21,6 +21,7 @@ void MapServerParams::Validate() const {
   CheckRange("path_check_period_s", path_check_period_s, 0.01, 60.0);
   CheckRange("check_radius_m", check_radius_m, 0.0, 20.0);
   CheckRange("waypoint_reached_m", waypoint_reached_m, 0.1, 50.0);
+  CheckRange("goal_reached_m", goal_reached_m, 0.1, 50.0);
 }
 
 MapServer::MapServer(const Eigen::Vector2d& origin_W, double resolution_m, int size_x, int size_y,
@@ -183,10 +184,18 @@ bool MapServer::IsFinalWaypoint() const {
 
 bool MapServer::AdvanceWaypoints(const Eigen::Vector2d& p_W) {
   const int before = current_waypoint_;
-  while (current_waypoint_ < static_cast<int>(waypoints_.size()) &&
-         (waypoints_[current_waypoint_] - p_W).norm() <= params_.waypoint_reached_m)
+  const int n = static_cast<int>(waypoints_.size());
+  while (current_waypoint_ < n &&
+         (waypoints_[current_waypoint_] - p_W).norm() <=
+             (current_waypoint_ == n - 1 ? params_.goal_reached_m : params_.waypoint_reached_m))
     ++current_waypoint_;
   return current_waypoint_ != before;
+}
+
+bool MapServer::ArriveAtGoal() {
+  if (!IsFinalWaypoint()) return false;
+  ++current_waypoint_;
+  return true;
 }
 
 bool MapServer::SkipWaypoint() {

@@ -50,6 +50,11 @@ struct MapServerParams {
   double path_check_period_s{1.0};  ///< the path check runs at most this often, 0.01..60 s
   double check_radius_m{0.0};       ///< footprint half-width checked around the path, 0..20 m
   double waypoint_reached_m{2.0};   ///< a waypoint is passed within this distance, 0.1..50 m
+  /// The final waypoint (the goal) is reached within this distance, 0.1..50 m, or when the
+  /// navigation stops at the end of a path that ends there (ArriveAtGoal: a goal on a rock is
+  /// arrived at anywhere in the A*'s goal region). The rover drives to the goal, not to 2 m of
+  /// it: what the estimate's drift may add before the truth is off the goal is not spent here.
+  double goal_reached_m{0.5};
   /// Window cells whose centre lies outside the global map are lethal: the mission area (the
   /// scene) ends there, and a rover that plans across its edge drives off the terrain (a
   /// keep-out zone, as Nav2's keepout filter). false: unknown, as cells never observed.
@@ -63,6 +68,7 @@ struct MapServerParams {
     a->Visit("path_check_period_s", &path_check_period_s);
     a->Visit("check_radius_m", &check_radius_m);
     a->Visit("waypoint_reached_m", &waypoint_reached_m);
+    a->Visit("goal_reached_m", &goal_reached_m);
     a->Visit("outside_lethal", &outside_lethal);
   }
   void Validate() const;  ///< throws std::invalid_argument naming the field
@@ -123,8 +129,13 @@ class MapServer {
   std::optional<Eigen::Vector2d> CurrentWaypoint() const;
   bool IsFinalWaypoint() const;
   /// Moves to the next waypoint while the rover at p_W is within waypoint_reached_m of the
-  /// current one (never skips one it has not reached). Returns true when the index changed.
+  /// current one (goal_reached_m for the final one; never skips one it has not reached).
+  /// Returns true when the index changed.
   bool AdvanceWaypoints(const Eigen::Vector2d& p_W);
+  /// The navigation has stopped at the end of its path to the final waypoint
+  /// (ModeStatus::kWaypointReached): the goal is passed. False, and nothing changes, when the
+  /// current waypoint is not the final one.
+  bool ArriveAtGoal();
   /// Gives the current waypoint up and serves the next (the navigation found it unreachable);
   /// false, and nothing changes, when it is the final one or none is left.
   bool SkipWaypoint();

@@ -677,6 +677,11 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
       }
       event(t, "replan", body);
     }
+    // stopped at the end of its path to the goal (a goal on a rock: anywhere in the A*'s goal
+    // region); the next tick judges the truth against the goal
+    if (in.final_waypoint && out.mode_output.status == nav::ModeStatus::kWaypointReached &&
+        server.ArriveAtGoal())
+      event(t, "waypoint", {{"index", server.current_waypoint_index()}, {"arrived", true}});
     if (out.skip_waypoint) {
       // the navigation gave an intermediate waypoint up (nav/mode_manager.h): serve the next
       const int given_up = server.current_waypoint_index();

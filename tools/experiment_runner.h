@@ -23,7 +23,8 @@ struct RunnerParams {
   double geometric_latency_s{1.0};    ///< geometric classifier: mapping + fitting, 0..60 s
   double oracle_latency_s{0.0};
   /// success: the truth within this of the final waypoint when the estimate reaches it (the
-  /// map server's 2 m waypoint radius plus odometry drift), 0.1..50 m
+  /// map server's 0.5 m goal radius, or its path's end in the A*'s 1.5 m goal region for a goal
+  /// on a rock, plus the estimate's drift), 0.1..50 m
   double goal_tolerance_m{3.0};
   double timeout_s{0.0};      ///< 0: 4 × route length / 0.5 m/s + 120 s
   bool stop_on_hazard{true};  ///< rock strike, rock step, belly contact, tip-over end the run

@@ -255,7 +255,8 @@ TEST_CASE("Map server serves waypoints in order and never skips one not reached"
   const std::vector<Row> table = {
       {{0, 0}, 0, false, false},   {{25, 0}, 0, false, false},  // near #1 first does not count
       {{9, 1}, 1, true, false},    {{19.5, 0}, 2, true, true},
-      {{29, 0.5}, 3, true, false},  // all passed
+      {{29, 0.5}, 2, false, true},  // 1.1 m: inside waypoint_reached_m, not goal_reached_m
+      {{29.7, 0.2}, 3, true, false},  // all passed
   };
   for (const auto& r : table) {
     INFO("at " << r.p.transpose());
@@ -281,9 +282,21 @@ TEST_CASE("Map server gives up an intermediate waypoint on request, never the fi
   CHECK(server.IsFinalWaypoint());
   CHECK_FALSE(server.SkipWaypoint());  // the goal stays
   CHECK(server.current_waypoint_index() == 2);
-  CHECK(server.AdvanceWaypoints({29, 0}));
+  CHECK(server.AdvanceWaypoints({29.6, 0}));
   CHECK_FALSE(server.SkipWaypoint());  // none left
   CHECK_FALSE(server.CurrentWaypoint().has_value());
+}
+
+TEST_CASE("Map server passes the goal when the navigation arrives at its path's end, only then") {
+  MapServer server({0, 0}, 1.0, 100, 100);
+  server.SetWaypoints({{10, 0}, {30, 0}});
+  CHECK_FALSE(server.ArriveAtGoal());  // an intermediate waypoint is passed by distance alone
+  CHECK(server.current_waypoint_index() == 0);
+  CHECK(server.AdvanceWaypoints({9, 0}));
+  CHECK_FALSE(server.AdvanceWaypoints({28.6, 0}));  // a goal on a rock: the A* ended 1.4 m off
+  CHECK(server.ArriveAtGoal());
+  CHECK_FALSE(server.CurrentWaypoint().has_value());
+  CHECK_FALSE(server.ArriveAtGoal());  // none left
 }
 
 TEST_CASE("Costmap export follows OccupancyGrid and Nav2 conventions") {
