@@ -30,7 +30,8 @@
 namespace rover::perception {
 
 struct ScanRegistrationParams {
-  bool enabled{true};         ///< the closed loop takes pose fixes from the conservative map
+  bool enabled{true};  ///< the closed loop takes pose fixes (conservative: depth scans)
+  bool lidar{true};    ///< the safe mode's lidar scans too, against an elevation map of their own
   int max_points{3000};       ///< the scan is thinned evenly to at most this many, 50..1000000
   int max_iterations{10};     ///< Gauss–Newton iterations, 1..100
   double max_variance_m2{4e-4};  ///< only map cells known at least this well match, (0, 1] m²
@@ -60,6 +61,7 @@ struct ScanRegistrationParams {
   template <class A>
   void Serialize(A* a) {
     a->Visit("enabled", &enabled);
+    a->Visit("lidar", &lidar);
     a->Visit("max_points", &max_points);
     a->Visit("max_iterations", &max_iterations);
     a->Visit("max_variance_m2", &max_variance_m2);

@@ -1,6 +1,6 @@
 // `rover bench pose`: how far the pose navigation sees drifts from the truth, with and without
 // the conservative mode's scan-to-map fixes (perception/scan_registration.h). The rover drives
-// a weaving open-loop command on a scene at the conservative speed, mapping the ground with its
+// a weaving open-loop command on a scene (0.3 m/s by default, --speed), mapping the ground with its
 // depth camera at the elevation map's rate; one pass trusts the odometry, the other corrects
 // the estimate by each scan's registration before fusing it. The commands do not depend on the
 // estimate, so both passes drive the same true path and differ only in what they believe.
@@ -15,8 +15,10 @@
 
 #include "nav/io/json_archive.h"
 #include "perception/elevation_map.h"
+#include "perception/obstacle_grid.h"
 #include "perception/scan_registration.h"
 #include "sim/depth_camera.h"
+#include "sim/lidar.h"
 #include "sim/rover_sim.h"
 #include "tools/atomic_file.h"
 #include "tools/benches.h"
@@ -33,6 +35,7 @@ struct PassResult {
   int fixes{0}, refused{0};
   double fix_ms{0};  // mean wall time of one registration
   bool stuck{false};
+  bool left_scene{false};  // stopped at the scene's edge before the time was up
 };
 
 double YawOf(const Eigen::Isometry3d& X) {
@@ -41,15 +44,21 @@ double YawOf(const Eigen::Isometry3d& X) {
 }
 
 PassResult DrivePass(const sim::TerrainModel& terrain, const sim::RoverModel& model,
-                     std::uint64_t seed, double seconds, double speed, bool fixes,
+                     std::uint64_t seed, double seconds, double speed, bool fixes, bool lidar,
                      const perception::ScanRegistrationParams& reg_params) {
   sim::RoverSimParams sp;
   sp.seed = seed;
   sim::RoverSim rsim(terrain, model, sp, terrain.spec.start);
   std::mt19937_64 sensor_rng(seed * 0x9E3779B97F4A7C15ull + 17);
-  perception::ElevationMap map({});
+  // the runner's maps: the depth camera to the elevation map's 15 m; the lidar to the obstacle
+  // map's range, which the safe mode's registration map shares
+  perception::ElevationMapParams map_params;
+  if (lidar) map_params.max_range_m = std::min(map_params.max_range_m, perception::ObstacleMapParams{}.max_range_m);
+  perception::ElevationMap map(map_params);
   sim::DepthCameraSpec depth = model.depth_camera;
   depth.max_range_m = std::min(depth.max_range_m, map.params().max_range_m);
+  sim::LidarSpec lidar_spec = model.lidar;
+  lidar_spec.max_range_m = std::min(lidar_spec.max_range_m, map.params().max_range_m);
   PassResult r;
   double next_scan = 0.0, distance_at_scan = 0.0, fix_s = 0.0;
   Eigen::Vector2d last = rsim.truth().X_WR.translation().head<2>();
@@ -63,14 +72,23 @@ PassResult DrivePass(const sim::TerrainModel& terrain, const sim::RoverModel& mo
     if (rsim.StepTo(t + 0.1) != sim::StepStatus::kOk) break;
     const sim::RoverState& truth = rsim.truth();
     const Eigen::Vector2d p = truth.X_WR.translation().head<2>();
+    // the drive ends 3 m before the scene's edge (beyond it the rover falls off the terrain)
+    const double x_max = terrain.grid.size_x * terrain.grid.resolution_m;
+    const double y_max = terrain.grid.size_y * terrain.grid.resolution_m;
+    if (p.x() < 3.0 || p.y() < 3.0 || p.x() > x_max - 3.0 || p.y() > y_max - 3.0) {
+      r.left_scene = true;
+      break;
+    }
     r.distance_m += (p - last).norm();
     last = p;
     if (rsim.time_s() + 1e-9 >= next_scan) {
-      next_scan = rsim.time_s() + 2.0;  // the conservative map's 0.5 Hz
-      const sim::DepthImage image =
-          sim::RenderDepth(rsim.world(), depth, truth.X_WR, rsim.time_s(), sensor_rng);
-      const std::vector<Eigen::Vector3f> points_L = HitPoints(image.cloud);
-      const Eigen::Isometry3d X_RL = truth.X_WR.inverse() * image.cloud.X_WL;
+      // the conservative map's 0.5 Hz, the safe mode's 1 Hz
+      next_scan = rsim.time_s() + (lidar ? 1.0 : 2.0);
+      const sim::PointCloud cloud =
+          lidar ? sim::ScanLidar(rsim.world(), lidar_spec, truth.X_WR, rsim.time_s(), sensor_rng)
+                : sim::RenderDepth(rsim.world(), depth, truth.X_WR, rsim.time_s(), sensor_rng).cloud;
+      const std::vector<Eigen::Vector3f> points_L = HitPoints(cloud);
+      const Eigen::Isometry3d X_RL = truth.X_WR.inverse() * cloud.X_WL;
       const sim::PoseEstimate& est = rsim.estimate();
       if (fixes) {
         const auto t0 = std::chrono::steady_clock::now();
@@ -95,7 +113,7 @@ PassResult DrivePass(const sim::TerrainModel& terrain, const sim::RoverModel& mo
   }
   const double dyaw = YawOf(rsim.estimate().X_WR) - YawOf(rsim.truth().X_WR);
   r.heading_err_deg = std::abs(std::atan2(std::sin(dyaw), std::cos(dyaw))) * 180.0 / M_PI;
-  r.stuck = r.distance_m < 0.5 * speed * seconds;
+  r.stuck = !r.left_scene && r.distance_m < 0.5 * speed * seconds;
   const int attempts = r.fixes + r.refused;
   r.fix_ms = attempts > 0 ? 1e3 * fix_s / attempts : 0.0;
   return r;
@@ -116,14 +134,15 @@ std::vector<std::string> Split(const std::string& s) {
 
 int BenchPose(const std::vector<std::string>& args) {
   const ParsedArgs a =
-      ParseArgs(args, {{"--scenes"}, {"--seeds"}, {"--seconds"}, {"--speed"}, {"--registration"}, {"--json"}});
+      ParseArgs(args, {{"--scenes"}, {"--seeds"}, {"--seconds"}, {"--speed"}, {"--sensor"}, {"--registration"}, {"--json"}});
   if (a.help()) {
     std::printf(
         "usage: rover bench pose [--scenes A,B,...] [--seeds N] [--seconds S] [--speed V]\n"
-        "                        [--registration FILE] [--json FILE]\n\n"
+        "                        [--sensor depth|lidar] [--registration FILE] [--json FILE]\n\n"
         "Localisation drift: the rover weaves open loop (V m/s, default 0.3, ±0.1 rad/s) for S\n"
         "simulated seconds (default 300) from each scene's start (default rocky,challenging),\n"
-        "depth scans at 0.5 Hz fused into an elevation map; once trusting IMU + wheel odometry,\n"
+        "depth scans at 0.5 Hz (the conservative mode's; --sensor lidar: lidar scans at 1 Hz,\n"
+        "the safe mode's) fused into an elevation map; once trusting IMU + wheel odometry,\n"
         "once taking the scan-to-map fixes. Prints |estimated - true| position at the end and\n"
         "its maximum, per 100 m driven, the heading error, the fixes taken and refused and the\n"
         "time of one registration, averaged over seeds 1..N (default 2). --registration FILE:\n"
@@ -137,6 +156,9 @@ int BenchPose(const std::vector<std::string>& args) {
   if (seeds < 1 || seeds > 100) throw UsageError("--seeds: must be in [1, 100]");
   const double seconds = a.GetDouble("--seconds", 300.0);
   if (!(seconds >= 10.0 && seconds <= 36000.0)) throw UsageError("--seconds: must be in [10, 36000]");
+  const std::string sensor = a.GetOr("--sensor", "depth");
+  if (sensor != "depth" && sensor != "lidar") throw UsageError("--sensor: expected depth or lidar");
+  const bool lidar = sensor == "lidar";
   const double speed = a.GetDouble("--speed", 0.3);
   if (!(speed > 0.0 && speed <= 2.0)) throw UsageError("--speed: must be in (0, 2] m/s");
   const sim::RoverModel model = LoadRoverModel("default");
@@ -146,18 +168,18 @@ int BenchPose(const std::vector<std::string>& args) {
           : perception::ScanRegistrationParams{};
 
   nlohmann::json rows = nlohmann::json::array();
-  std::printf("pose drift, %.2f m/s weaving for %.0f s, seeds 1..%d (mean over seeds):\n", speed,
-              seconds, seeds);
+  std::printf("pose drift, %s scans, %.2f m/s weaving for %.0f s, seeds 1..%d (mean over seeds):\n",
+              sensor.c_str(), speed, seconds, seeds);
   std::printf("  %-14s %-10s %9s %16s %14s %12s %7s %8s %9s\n", "scene", "pose", "driven m",
               "final m/100 m", "max m/100 m", "heading deg", "fixes", "refused", "ms/fix");
   for (const std::string& scene : scenes) {
     const sim::TerrainModel terrain = LoadTerrain(scene);
     for (const bool fixes : {false, true}) {
       PassResult mean;
-      int stuck = 0;
+      int stuck = 0, edge = 0;
       for (int seed = 1; seed <= seeds; ++seed) {
         const PassResult r = DrivePass(terrain, model, static_cast<std::uint64_t>(seed), seconds,
-                                       speed, fixes, reg_params);
+                                       speed, fixes, lidar, reg_params);
         const double per100 = 100.0 / std::max(r.distance_m, 1.0);
         mean.distance_m += r.distance_m / seeds;
         mean.final_error_m += r.final_error_m * per100 / seeds;
@@ -167,12 +189,15 @@ int BenchPose(const std::vector<std::string>& args) {
         mean.refused += r.refused;
         mean.fix_ms += r.fix_ms / seeds;
         stuck += r.stuck ? 1 : 0;
+        edge += r.left_scene ? 1 : 0;
       }
       const char* pose = fixes ? "scan fixes" : "odometry";
       std::printf("  %-14s %-10s %9.1f %16.3f %14.3f %12.3f %7d %8d %9.2f%s\n", scene.c_str(),
                   pose, mean.distance_m, mean.final_error_m, mean.max_error_m,
                   mean.heading_err_deg, mean.fixes, mean.refused, mean.fix_ms,
-                  stuck ? "  (a seed drove under half its distance)" : "");
+                  stuck ? "  (a seed drove under half its distance)"
+                  : edge ? "  (a seed reached the scene's edge early)"
+                         : "");
       rows.push_back({{"scene", scene},
                       {"pose", fixes ? "scan_fixes" : "odometry"},
                       {"driven_m", mean.distance_m},
@@ -182,11 +207,13 @@ int BenchPose(const std::vector<std::string>& args) {
                       {"fixes", mean.fixes},
                       {"refused", mean.refused},
                       {"ms_per_fix", mean.fix_ms},
-                      {"seeds_stuck", stuck}});
+                      {"seeds_stuck", stuck},
+                      {"seeds_at_edge", edge}});
     }
   }
   if (const auto path = a.Get("--json"))
-    WriteFileAtomic(*path, nlohmann::json{{"speed_mps", speed},
+    WriteFileAtomic(*path, nlohmann::json{{"sensor", sensor},
+                                          {"speed_mps", speed},
                                           {"seconds", seconds},
                                           {"seeds", seeds},
                                           {"rows", rows}}

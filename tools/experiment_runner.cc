@@ -370,20 +370,23 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
     map->MoveTo(est.X_WR.translation().head<2>());
     map->Update(HitPoints(depth.cloud), BelievedSensorPose(truth.X_WR, est.X_WR, depth.cloud.X_WL));
   };
-  // the conservative map's scan: first laid onto the map the earlier scans built, and the pose
-  // estimate corrected by the misfit (the rover's visual-odometry fix), then fused
-  double distance_at_last_scan = 0.0;
-  auto register_and_fuse = [&](double t, const sim::RoverState& truth,
-                               const sim::PoseEstimate& est) {
-    const sim::DepthImage depth =
-        sim::RenderDepth(rsim.world(), depth_camera, truth.X_WR, t, sensor_rng);
-    const std::vector<Eigen::Vector3f> points_L = HitPoints(depth.cloud);
-    const Eigen::Isometry3d X_RL = truth.X_WR.inverse() * depth.cloud.X_WL;
+  // the pose fix (the rover's visual odometry): a scan, before it is fused, laid onto the
+  // elevation map the earlier scans built, and the estimate corrected by the misfit. The
+  // conservative mode's depth scans register against its own map; the safe mode's lidar scans
+  // against one of their own (the safe mode plans on the obstacle map, which has no surface)
+  perception::ElevationMapParams lidar_elevation_params = cfg.elevation_map;
+  lidar_elevation_params.max_range_m =
+      std::min(lidar_elevation_params.max_range_m, cfg.obstacle_map.max_range_m);
+  perception::ElevationMap lidar_elevation(lidar_elevation_params);
+  double depth_distance_at_scan = 0.0, lidar_distance_at_scan = 0.0;
+  // est is the estimator's own estimate (unless --pose truth): the fix corrects it in place
+  auto fix_pose = [&](const perception::ElevationMap& map,
+                      const std::vector<Eigen::Vector3f>& points_L, const Eigen::Isometry3d& X_RL,
+                      const sim::PoseEstimate& est, double* distance_at_scan) {
     if (cfg.registration.enabled && !pose_truth) {
-      // est is the estimator's own estimate: the fix corrects it in place
       const perception::ScanRegistration reg = perception::RegisterCloud(
-          elevation, points_L, est.X_WR * X_RL, est.X_WR.translation(),
-          est.distance_m - distance_at_last_scan, cfg.registration);
+          map, points_L, est.X_WR * X_RL, est.X_WR.translation(),
+          est.distance_m - *distance_at_scan, cfg.registration);
       if (reg.accepted) {
         rsim.CorrectEstimate(reg.correction.Transform());
         ++m.pose_fixes;
@@ -392,7 +395,15 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
         ++m.pose_fixes_refused;  // an empty map (the first scan) is no refusal
       }
     }
-    distance_at_last_scan = est.distance_m;
+    *distance_at_scan = est.distance_m;
+  };
+  auto register_and_fuse = [&](double t, const sim::RoverState& truth,
+                               const sim::PoseEstimate& est) {
+    const sim::DepthImage depth =
+        sim::RenderDepth(rsim.world(), depth_camera, truth.X_WR, t, sensor_rng);
+    const std::vector<Eigen::Vector3f> points_L = HitPoints(depth.cloud);
+    const Eigen::Isometry3d X_RL = truth.X_WR.inverse() * depth.cloud.X_WL;
+    fix_pose(elevation, points_L, X_RL, est, &depth_distance_at_scan);
     elevation.MoveTo(est.X_WR.translation().head<2>());
     elevation.Update(points_L, est.X_WR * X_RL);
   };
@@ -507,8 +518,14 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
       const sim::PointCloud cloud = sim::ScanLidar(rsim.world(), lidar, truth.X_WR, t, sensor_rng);
       const auto map0 = Clock::now();
       prof.lidar_s += seconds_since(lidar0);
-      obstacle_mapper.Insert(HitPoints(cloud),
-                             BelievedSensorPose(truth.X_WR, est.X_WR, cloud.X_WL));
+      const std::vector<Eigen::Vector3f> points_L = HitPoints(cloud);
+      const Eigen::Isometry3d X_RL = truth.X_WR.inverse() * cloud.X_WL;
+      if (cfg.registration.enabled && cfg.registration.lidar && !pose_truth) {
+        fix_pose(lidar_elevation, points_L, X_RL, est, &lidar_distance_at_scan);
+        lidar_elevation.MoveTo(est.X_WR.translation().head<2>());
+        lidar_elevation.Update(points_L, est.X_WR * X_RL);
+      }
+      obstacle_mapper.Insert(points_L, est.X_WR * X_RL);
       const nav::GridMap grid = obstacle_mapper.Extract(est.X_WR.translation());
       server.Merge(grid, "occupancy", nav::Mode::kSafe, t);
       prof.obstacle_map_s += seconds_since(map0);

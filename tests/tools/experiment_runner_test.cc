@@ -157,3 +157,28 @@ TEST_CASE("the conservative mode corrects its pose from its own map and ends nea
   CHECK(fixed.pose_error_max_m < 0.25 * odometry.pose_error_max_m);
   fs::remove_all(dir);
 }
+
+TEST_CASE("the safe mode corrects its pose from its lidar scans and ends nearer the truth") {
+  const fs::path dir = TempDir("lidar_fixes");
+  std::string scene = Scene(false);
+  const std::string flat = R"("height_variation_m": 0.05)";
+  scene.replace(scene.find(flat), flat.size(),
+                R"("height_variation_m": 0.5, "base_frequency_per_m": 0.2, "octaves": 4)");
+  std::ofstream(dir / "scene.json") << scene;
+  std::ofstream(dir / "off.json") << R"({"registration": {"lidar": false}})";
+  tools::RunRequest req;
+  req.scene = (dir / "scene.json").string();
+  req.mode = "safe";
+  req.out_dir = (dir / "fixes").string();
+  const tools::RunMetrics fixed = tools::RunTraverse(req);
+  req.config_path = (dir / "off.json").string();
+  req.out_dir = (dir / "odometry").string();
+  const tools::RunMetrics odometry = tools::RunTraverse(req);
+  CHECK(fixed.success);
+  CHECK(odometry.success);
+  CHECK(odometry.pose_fixes == 0);
+  CHECK(fixed.pose_fixes >= 0.8 * (fixed.time_s - 2.0));  // a scan a second
+  // 4.6 cm against 26 cm over 28 m
+  CHECK(fixed.pose_error_max_m < 0.25 * odometry.pose_error_max_m);
+  fs::remove_all(dir);
+}
