@@ -96,7 +96,11 @@ void WriteFixture(const fs::path& root) {
       root / "flat/efficient/seed-1", Run("flat", "efficient", 1, true, 100, 50, 10, 0),
       TrajectoryCsv(
           {{0, 0, "efficient", "flat"}, {1, 1, "efficient", "flat"}, {2, 2, "efficient", "flat"}}));
-  WriteRun(root / "flat/efficient/seed-2", Run("flat", "efficient", 2, true, 120, 52, 14, 1));
+  RunMetrics drifted = Run("flat", "efficient", 2, true, 120, 52, 14, 1);
+  drifted.final_goal_distance_m = 1.25;
+  drifted.pose_error_final_m = 0.5;
+  drifted.pose_error_max_m = 0.75;
+  WriteRun(root / "flat/efficient/seed-2", drifted);
   WriteRun(root / "flat/conservative/seed-1", Run("flat", "conservative", 1, true, 400, 50, 30, 0));
   WriteRun(root / "flat/conservative/seed-2", Run("flat", "conservative", 2, false, 50, 8, 20, 2));
 
@@ -310,6 +314,8 @@ TEST_CASE("WriteReport writes Markdown, CSV and PNG plots") {
   CHECK(md.find("## Table II") != std::string::npos);
   CHECK(md.find("| flat | efficient | 2 | 100 % | 110.0 | 12.00 | 51.0 | 1 (1) | 0.275 |") !=
         std::string::npos);
+  // each run with its goal distance and pose error (end / largest)
+  CHECK(md.find("| 1 | 0 | 0 | 1.25 | 0.50 / 0.75 |") != std::string::npos);
   CHECK(fs::exists(out / "modes.csv"));
   // the trajectory plot colours the path by mode: efficient green pixels exist
   const Image8 traj = ReadImage((out / plots[0]).string());
