@@ -131,54 +131,49 @@ TEST_CASE("--save-plans writes what the planner saw at each replan, named in the
   fs::remove_all(dir);
 }
 
-TEST_CASE("the conservative mode corrects its pose from its own map and ends nearer the truth") {
-  const fs::path dir = TempDir("fixes");
-  std::string scene = Scene(false);  // the plain, rolling
-
-  const std::string flat = R"("height_variation_m": 0.05)";
-  scene.replace(scene.find(flat), flat.size(), R"("height_variation_m": 0.5, "base_frequency_per_m": 0.2, "octaves": 4)");
-  std::ofstream(dir / "scene.json") << scene;
-  std::ofstream(dir / "off.json") << R"({"registration": {"enabled": false}})";
-  tools::RunRequest req;
-  req.scene = (dir / "scene.json").string();
-  req.mode = "conservative";
-  req.out_dir = (dir / "fixes").string();
-  const tools::RunMetrics fixed = tools::RunTraverse(req);
-  req.config_path = (dir / "off.json").string();
-  req.out_dir = (dir / "odometry").string();
-  const tools::RunMetrics odometry = tools::RunTraverse(req);
-  CHECK(fixed.success);
-  CHECK(odometry.success);
-  CHECK(odometry.pose_fixes == 0);
-  // a scan every 2 s from the second on, nearly all taken
-  CHECK(fixed.pose_fixes >= 0.8 * (fixed.time_s / 2.0 - 1.0));
-  // on ground rolling in 5 m swells every scan constrains x and y: the fixed estimate stays
-  // within centimetres, odometry alone drifts by decimetres (slip on the slopes)
-  CHECK(fixed.pose_error_max_m < 0.25 * odometry.pose_error_max_m);
-  fs::remove_all(dir);
-}
-
-TEST_CASE("the safe mode corrects its pose from its lidar scans and ends nearer the truth") {
-  const fs::path dir = TempDir("lidar_fixes");
+// `mode` over the plain rolling in 5 m swells, with the pose fixes and with `off_config`
+// (which turns them off): {fixed, odometry}
+static std::pair<tools::RunMetrics, tools::RunMetrics> RunWithAndWithoutFixes(
+    const std::string& name, const std::string& mode, const std::string& off_config) {
+  const fs::path dir = TempDir(name);
   std::string scene = Scene(false);
   const std::string flat = R"("height_variation_m": 0.05)";
   scene.replace(scene.find(flat), flat.size(),
                 R"("height_variation_m": 0.5, "base_frequency_per_m": 0.2, "octaves": 4)");
   std::ofstream(dir / "scene.json") << scene;
-  std::ofstream(dir / "off.json") << R"({"registration": {"lidar": false}})";
+  std::ofstream(dir / "off.json") << off_config;
   tools::RunRequest req;
   req.scene = (dir / "scene.json").string();
-  req.mode = "safe";
+  req.mode = mode;
   req.out_dir = (dir / "fixes").string();
   const tools::RunMetrics fixed = tools::RunTraverse(req);
   req.config_path = (dir / "off.json").string();
   req.out_dir = (dir / "odometry").string();
   const tools::RunMetrics odometry = tools::RunTraverse(req);
+  fs::remove_all(dir);
+  return {fixed, odometry};
+}
+
+TEST_CASE("the conservative mode corrects its pose from its own map and ends nearer the truth") {
+  const auto [fixed, odometry] = RunWithAndWithoutFixes(
+      "fixes", "conservative", R"({"registration": {"enabled": false}})");
+  CHECK(fixed.success);
+  CHECK(odometry.success);
+  CHECK(odometry.pose_fixes == 0);
+  // a scan every 2 s from the second on, nearly all taken
+  CHECK(fixed.pose_fixes >= 0.8 * (fixed.time_s / 2.0 - 1.0));
+  // every scan constrains x and y on the swells: the fixed estimate stays within centimetres
+  // (3.5 cm), odometry alone drifts by decimetres (25 cm, slip on the slopes)
+  CHECK(fixed.pose_error_max_m < 0.25 * odometry.pose_error_max_m);
+}
+
+TEST_CASE("the safe mode corrects its pose from its lidar scans and ends nearer the truth") {
+  const auto [fixed, odometry] =
+      RunWithAndWithoutFixes("lidar_fixes", "safe", R"({"registration": {"lidar": false}})");
   CHECK(fixed.success);
   CHECK(odometry.success);
   CHECK(odometry.pose_fixes == 0);
   CHECK(fixed.pose_fixes >= 0.8 * (fixed.time_s - 2.0));  // a scan a second
   // 4.6 cm against 26 cm over 28 m
   CHECK(fixed.pose_error_max_m < 0.25 * odometry.pose_error_max_m);
-  fs::remove_all(dir);
 }
