@@ -134,8 +134,10 @@ ScanRegistration RegisterScan(const ElevationMap& map, const std::vector<Eigen::
       inv2(p.tilt_sigma_rad), inv2(p.yaw_sigma_rad);
   Vector6d theta = Vector6d::Zero();
   Normal n;
+  bool moved = true;  // θ changed since n was accumulated
   for (int it = 0; it < p.max_iterations; ++it) {
     n = Accumulate(map, points_W, stride, pivot_W, theta, p);
+    moved = false;
     if (it == 0) out.rms_before_m = n.w > 0 ? std::sqrt(n.wr2 / n.w) : 0.0;
     if (n.used < p.min_points) break;
     const Matrix6d H = n.H + prior;
@@ -143,10 +145,11 @@ ScanRegistration RegisterScan(const ElevationMap& map, const std::vector<Eigen::
     const Vector6d step = -H.ldlt().solve(g);
     if (!step.allFinite()) break;
     theta += step;
+    moved = true;
     out.iterations = it + 1;
     if (step.head<3>().norm() < 1e-4 && step.tail<3>().norm() < 1e-5) break;
   }
-  n = Accumulate(map, points_W, stride, pivot_W, theta, p);
+  if (moved) n = Accumulate(map, points_W, stride, pivot_W, theta, p);  // the final statistics
   out.points_used = n.used;
   out.rms_after_m = n.w > 0 ? std::sqrt(n.wr2 / n.w) : 0.0;
   out.information = n.H + prior;

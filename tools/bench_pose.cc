@@ -17,6 +17,7 @@
 #include "perception/elevation_map.h"
 #include "perception/obstacle_grid.h"
 #include "perception/scan_registration.h"
+#include "tools/pose_fix.h"
 #include "sim/depth_camera.h"
 #include "sim/lidar.h"
 #include "sim/rover_sim.h"
@@ -38,11 +39,6 @@ struct PassResult {
   bool left_scene{false};  // stopped at the scene's edge before the time was up
 };
 
-double YawOf(const Eigen::Isometry3d& X) {
-  const Eigen::Vector3d x = X.linear().col(0);
-  return std::atan2(x.y(), x.x());
-}
-
 PassResult DrivePass(const sim::TerrainModel& terrain, const sim::RoverModel& model,
                      std::uint64_t seed, double seconds, double speed, bool fixes, bool lidar,
                      const perception::ScanRegistrationParams& reg_params) {
@@ -54,13 +50,13 @@ PassResult DrivePass(const sim::TerrainModel& terrain, const sim::RoverModel& mo
   // map's range, which the safe mode's registration map shares
   perception::ElevationMapParams map_params;
   if (lidar) map_params.max_range_m = std::min(map_params.max_range_m, perception::ObstacleMapParams{}.max_range_m);
-  perception::ElevationMap map(map_params);
+  FixMap map(map_params);
   sim::DepthCameraSpec depth = model.depth_camera;
-  depth.max_range_m = std::min(depth.max_range_m, map.params().max_range_m);
+  depth.max_range_m = std::min(depth.max_range_m, map_params.max_range_m);
   sim::LidarSpec lidar_spec = model.lidar;
-  lidar_spec.max_range_m = std::min(lidar_spec.max_range_m, map.params().max_range_m);
+  lidar_spec.max_range_m = std::min(lidar_spec.max_range_m, map_params.max_range_m);
   PassResult r;
-  double next_scan = 0.0, distance_at_scan = 0.0, fix_s = 0.0;
+  double next_scan = 0.0, fix_s = 0.0;
   Eigen::Vector2d last = rsim.truth().X_WR.translation().head<2>();
   rsim.StepTo(1.0);
   const double t_end = rsim.time_s() + seconds;
@@ -87,47 +83,24 @@ PassResult DrivePass(const sim::TerrainModel& terrain, const sim::RoverModel& mo
       const sim::PointCloud cloud =
           lidar ? sim::ScanLidar(rsim.world(), lidar_spec, truth.X_WR, rsim.time_s(), sensor_rng)
                 : sim::RenderDepth(rsim.world(), depth, truth.X_WR, rsim.time_s(), sensor_rng).cloud;
-      const std::vector<Eigen::Vector3f> points_L = HitPoints(cloud);
-      const Eigen::Isometry3d X_RL = truth.X_WR.inverse() * cloud.X_WL;
-      const sim::PoseEstimate& est = rsim.estimate();
-      if (fixes) {
-        const auto t0 = std::chrono::steady_clock::now();
-        const perception::ScanRegistration reg =
-            perception::RegisterCloud(map, points_L, est.X_WR * X_RL, est.X_WR.translation(),
-                                      est.distance_m - distance_at_scan, reg_params);
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto reg =
+          FixPoseAndFuse(&map, HitPoints(cloud), truth.X_WR.inverse() * cloud.X_WL,
+                         rsim.estimate(), fixes ? &rsim : nullptr, reg_params);
+      if (fixes)
         fix_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        if (reg.accepted) {
-          rsim.CorrectEstimate(reg.correction.Transform());
-          ++r.fixes;
-        } else if (reg.points_used > 0) {
-          ++r.refused;
-        }
-      }
-      distance_at_scan = est.distance_m;
-      map.MoveTo(est.X_WR.translation().head<2>());
-      map.Update(points_L, est.X_WR * X_RL);
+      if (reg) ++(reg->accepted ? r.fixes : r.refused);
     }
     const double err = (rsim.estimate().X_WR.translation() - truth.X_WR.translation()).head<2>().norm();
     r.max_error_m = std::max(r.max_error_m, err);
     r.final_error_m = err;
   }
-  const double dyaw = YawOf(rsim.estimate().X_WR) - YawOf(rsim.truth().X_WR);
+  const double dyaw = rsim.estimate().yaw_rad() - rsim.truth().yaw_rad();
   r.heading_err_deg = std::abs(std::atan2(std::sin(dyaw), std::cos(dyaw))) * 180.0 / M_PI;
   r.stuck = !r.left_scene && r.distance_m < 0.5 * speed * seconds;
   const int attempts = r.fixes + r.refused;
   r.fix_ms = attempts > 0 ? 1e3 * fix_s / attempts : 0.0;
   return r;
-}
-
-std::vector<std::string> Split(const std::string& s) {
-  std::vector<std::string> out;
-  std::size_t a = 0;
-  while (a <= s.size()) {
-    const std::size_t b = std::min(s.find(',', a), s.size());
-    if (b > a) out.push_back(s.substr(a, b - a));
-    a = b + 1;
-  }
-  return out;
 }
 
 }  // namespace
@@ -150,7 +123,7 @@ int BenchPose(const std::vector<std::string>& args) {
         "example:\n  rover bench pose --scenes challenging --seeds 3 --json /tmp/bench_pose.json\n");
     return kExitOk;
   }
-  const std::vector<std::string> scenes = Split(a.GetOr("--scenes", "rocky,challenging"));
+  const std::vector<std::string> scenes = SplitList(a.GetOr("--scenes", "rocky,challenging"));
   if (scenes.empty()) throw UsageError("--scenes: give at least one scene");
   const int seeds = a.GetInt("--seeds", 2);
   if (seeds < 1 || seeds > 100) throw UsageError("--seeds: must be in [1, 100]");

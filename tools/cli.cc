@@ -79,6 +79,15 @@ std::vector<double> ParseNumbers(const std::string& text, int count, const std::
   return out;
 }
 
+std::vector<std::string> SplitList(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
 ParsedArgs ParseArgs(const std::vector<std::string>& args, const std::vector<FlagSpec>& specs) {
   ParsedArgs parsed;
   for (std::size_t i = 0; i < args.size(); ++i) {

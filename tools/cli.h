@@ -66,4 +66,7 @@ ParsedArgs ParseArgs(const std::vector<std::string>& args, const std::vector<Fla
 /// @throws UsageError "--pose: expected X,Y,YAW (3 numbers), got 'x'".
 std::vector<double> ParseNumbers(const std::string& text, int count, const std::string& what);
 
+/// The items of a comma-separated list ("a,b,,c" gives a, b, c: empty items are dropped).
+std::vector<std::string> SplitList(const std::string& text);
+
 }  // namespace rover::tools

@@ -281,12 +281,8 @@ std::string Fmt(double v, int decimals) {
 int Table1(const ParsedArgs& a) {
   const std::string out = a.Require("--out");
   std::vector<Method> methods;
-  {
-    std::stringstream ss(a.GetOr("--classifiers", "geometric,image"));
-    std::string item;
-    while (std::getline(ss, item, ','))
-      if (!item.empty()) methods.push_back(ParseMethod(item, "--classifiers"));
-  }
+  for (const std::string& item : SplitList(a.GetOr("--classifiers", "geometric,image")))
+    methods.push_back(ParseMethod(item, "--classifiers"));
   if (methods.empty()) throw UsageError("--classifiers: needs at least one method");
   std::vector<Method> with_oracle = methods;
   with_oracle.push_back(Method::kOracle);

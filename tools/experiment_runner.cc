@@ -35,6 +35,7 @@
 #include "tools/image_io.h"
 #include "tools/nav_drawing.h"
 #include "tools/perception_setup.h"
+#include "tools/pose_fix.h"
 #include "tools/rover_model_io.h"
 #include "tools/scene_loader.h"
 #include "tools/truth_map.h"
@@ -280,7 +281,7 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
   server.SetWaypoints(waypoints);
   nav::Navigator navigator(cfg.nav);
   perception::ObstacleMapper obstacle_mapper(cfg.obstacle_map);
-  perception::ElevationMap elevation(cfg.elevation_map);
+  FixMap elevation(cfg.elevation_map);  // the conservative mode's map (and its fixes')
 
   // --- the classifier and its camera ---
   const nav::GridMap oracle_grid = multi ? OracleGrid(terrain) : nav::GridMap{};
@@ -370,42 +371,28 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
     map->MoveTo(est.X_WR.translation().head<2>());
     map->Update(HitPoints(depth.cloud), BelievedSensorPose(truth.X_WR, est.X_WR, depth.cloud.X_WL));
   };
-  // the pose fix (the rover's visual odometry): a scan, before it is fused, laid onto the
-  // elevation map the earlier scans built, and the estimate corrected by the misfit. The
-  // conservative mode's depth scans register against its own map; the safe mode's lidar scans
-  // against one of their own (the safe mode plans on the obstacle map, which has no surface)
+  // the pose fixes (the rover's visual odometry, tools/pose_fix.h): the conservative mode's
+  // depth scans register against its own map; the safe mode's lidar scans against one of their
+  // own (the safe mode plans on the obstacle map, which has no surface)
   perception::ElevationMapParams lidar_elevation_params = cfg.elevation_map;
   lidar_elevation_params.max_range_m =
       std::min(lidar_elevation_params.max_range_m, cfg.obstacle_map.max_range_m);
-  perception::ElevationMap lidar_elevation(lidar_elevation_params);
-  double depth_distance_at_scan = 0.0, lidar_distance_at_scan = 0.0;
-  // est is the estimator's own estimate (unless --pose truth): the fix corrects it in place
-  auto fix_pose = [&](const perception::ElevationMap& map,
-                      const std::vector<Eigen::Vector3f>& points_L, const Eigen::Isometry3d& X_RL,
-                      const sim::PoseEstimate& est, double* distance_at_scan) {
-    if (cfg.registration.enabled && !pose_truth) {
-      const perception::ScanRegistration reg = perception::RegisterCloud(
-          map, points_L, est.X_WR * X_RL, est.X_WR.translation(),
-          est.distance_m - *distance_at_scan, cfg.registration);
-      if (reg.accepted) {
-        rsim.CorrectEstimate(reg.correction.Transform());
+  FixMap lidar_elevation(lidar_elevation_params);
+  // est is the estimator's own estimate (unless --pose truth): a fix corrects it in place
+  sim::RoverSim* const fix_into = cfg.registration.enabled && !pose_truth ? &rsim : nullptr;
+  auto fix_and_fuse = [&](FixMap* map, const sim::PointCloud& cloud, const sim::RoverState& truth,
+                          const sim::PoseEstimate& est) {
+    const std::vector<Eigen::Vector3f> points_L = HitPoints(cloud);
+    const Eigen::Isometry3d X_RL = truth.X_WR.inverse() * cloud.X_WL;
+    if (const auto reg = FixPoseAndFuse(map, points_L, X_RL, est, fix_into, cfg.registration)) {
+      if (reg->accepted) {
         ++m.pose_fixes;
-        m.pose_fix_total_m += reg.correction.translation_m.head<2>().norm();
-      } else if (reg.points_used > 0) {
-        ++m.pose_fixes_refused;  // an empty map (the first scan) is no refusal
+        m.pose_fix_total_m += reg->correction.translation_m.head<2>().norm();
+      } else {
+        ++m.pose_fixes_refused;
       }
     }
-    *distance_at_scan = est.distance_m;
-  };
-  auto register_and_fuse = [&](double t, const sim::RoverState& truth,
-                               const sim::PoseEstimate& est) {
-    const sim::DepthImage depth =
-        sim::RenderDepth(rsim.world(), depth_camera, truth.X_WR, t, sensor_rng);
-    const std::vector<Eigen::Vector3f> points_L = HitPoints(depth.cloud);
-    const Eigen::Isometry3d X_RL = truth.X_WR.inverse() * depth.cloud.X_WL;
-    fix_pose(elevation, points_L, X_RL, est, &depth_distance_at_scan);
-    elevation.MoveTo(est.X_WR.translation().head<2>());
-    elevation.Update(points_L, est.X_WR * X_RL);
+    return points_L;
   };
   auto record_switch = [&](double t, const nav::ModeEvent& ev) {
     ++m.mode_switches;
@@ -518,14 +505,11 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
       const sim::PointCloud cloud = sim::ScanLidar(rsim.world(), lidar, truth.X_WR, t, sensor_rng);
       const auto map0 = Clock::now();
       prof.lidar_s += seconds_since(lidar0);
-      const std::vector<Eigen::Vector3f> points_L = HitPoints(cloud);
-      const Eigen::Isometry3d X_RL = truth.X_WR.inverse() * cloud.X_WL;
-      if (cfg.registration.enabled && cfg.registration.lidar && !pose_truth) {
-        fix_pose(lidar_elevation, points_L, X_RL, est, &lidar_distance_at_scan);
-        lidar_elevation.MoveTo(est.X_WR.translation().head<2>());
-        lidar_elevation.Update(points_L, est.X_WR * X_RL);
-      }
-      obstacle_mapper.Insert(points_L, est.X_WR * X_RL);
+      // the fix first: the obstacle map takes the scan at the corrected pose
+      const std::vector<Eigen::Vector3f> points_L =
+          fix_into && cfg.registration.lidar ? fix_and_fuse(&lidar_elevation, cloud, truth, est)
+                                             : HitPoints(cloud);
+      obstacle_mapper.Insert(points_L, BelievedSensorPose(truth.X_WR, est.X_WR, cloud.X_WL));
       const nav::GridMap grid = obstacle_mapper.Extract(est.X_WR.translation());
       server.Merge(grid, "occupancy", nav::Mode::kSafe, t);
       prof.obstacle_map_s += seconds_since(map0);
@@ -534,11 +518,13 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
     }
     if (mode == nav::Mode::kConservative && t + 1e-9 >= next_elevation_s) {
       const auto depth0 = Clock::now();
-      register_and_fuse(t, truth, est);
+      fix_and_fuse(&elevation,
+                   sim::RenderDepth(rsim.world(), depth_camera, truth.X_WR, t, sensor_rng).cloud,
+                   truth, est);
       const auto cost0 = Clock::now();
       prof.depth_s += seconds_since(depth0);
       const nav::GridMap cost =
-          perception::ComputeTraversabilityCost(elevation.ToGridMap(), cfg.cost);
+          perception::ComputeTraversabilityCost(elevation.map.ToGridMap(), cfg.cost);
       server.Merge(cost, "cost", nav::Mode::kConservative, t);
       prof.costmap_s += seconds_since(cost0);
       next_elevation_s = t + 1.0 / rp.elevation_map_rate_hz;

@@ -1,0 +1,25 @@
+#include "tools/pose_fix.h"
+
+namespace rover::tools {
+
+std::optional<perception::ScanRegistration> FixPoseAndFuse(
+    FixMap* fix_map, const std::vector<Eigen::Vector3f>& points_L, const Eigen::Isometry3d& X_RL,
+    const sim::PoseEstimate& est, sim::RoverSim* fix_into,
+    const perception::ScanRegistrationParams& params) {
+  std::optional<perception::ScanRegistration> reg;
+  if (fix_into) {
+    reg = perception::RegisterCloud(fix_map->map, points_L, est.X_WR * X_RL,
+                                    est.X_WR.translation(),
+                                    est.distance_m - fix_map->distance_at_scan_m, params);
+    if (reg->accepted)
+      fix_into->CorrectEstimate(reg->correction.Transform());
+    else if (reg->points_used == 0)
+      reg.reset();  // nothing to match yet: no refusal
+  }
+  fix_map->distance_at_scan_m = est.distance_m;
+  fix_map->map.MoveTo(est.X_WR.translation().head<2>());
+  fix_map->map.Update(points_L, est.X_WR * X_RL);
+  return reg;
+}
+
+}  // namespace rover::tools
