@@ -12,6 +12,7 @@ void ModeManagerParams::Validate() const {
   CheckRange("escalation_timeout_s", escalation_timeout_s, 0.1, 600.0);
   CheckRange("escalation_hold_s", escalation_hold_s, 0.0, 3600.0);
   CheckRange("failure_limit", failure_limit, 1, 100);
+  ValidateNested("route_view", route_view);
 }
 
 ModeManager::ModeManager(const ModeManagerParams& params)
@@ -36,7 +37,8 @@ ModeEvent ModeManager::SwitchTo(double t_s, Mode to, SwitchReason reason) {
 }
 
 std::optional<ModeEvent> ModeManager::OnClassification(double t_s,
-                                                       std::optional<TerrainClass> terrain) {
+                                                       std::optional<TerrainClass> terrain,
+                                                       bool view_covers_route) {
   if (stopped_) return std::nullopt;
   // failure policy: keep the mode; N in a row → conservative
   if (!terrain) {
@@ -53,7 +55,7 @@ std::optional<ModeEvent> ModeManager::OnClassification(double t_s,
     wanted = std::max(wanted, escalation_floor_);
   // hysteresis: up at once, down after N agreeing classifications
   if (IsSaferThan(wanted, mode_)) return SwitchTo(t_s, wanted, SwitchReason::kClassification);
-  if (wanted == mode_) {
+  if (wanted == mode_ || !view_covers_route) {
     down_count_ = 0;
     return std::nullopt;
   }

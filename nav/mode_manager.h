@@ -2,7 +2,8 @@
 /// The mode manager: terrain class → navigation mode (flat → efficient, rocky → safe,
 /// challenging → conservative) at the classification rate (0.2 Hz), with
 ///  - hysteresis: a safer mode is taken at once; a less cautious one only after N consecutive
-///    classifications below the current mode (to the safest of them);
+///    classifications below the current mode (to the safest of them), each of an image that saw
+///    the route ahead (an image of other ground says nothing of the route: it resets the count);
 ///  - escalation: a mode without a plan of its own for T seconds hands over to the next safer
 ///    mode; the conservative mode, when it cannot, gives up an intermediate waypoint (the next
 ///    one is served) and stops the rover and reports only before the final one;
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "nav/mode.h"
+#include "nav/route_view.h"
 #include "nav/terrain_class.h"
 
 namespace rover::nav {
@@ -37,6 +39,9 @@ struct ModeManagerParams {
   /// the mode has planned again (a rover that cannot plan to the next one either is walled in
   /// where it stands: it stops).
   bool skip_unreachable_waypoints{true};
+  /// A step down counts only an image that saw the route ahead (nav/route_view.h); the caller
+  /// judges it with these parameters and passes the answer to OnClassification.
+  RouteViewParams route_view;
 
   template <class A>
   void Serialize(A* a) {
@@ -48,6 +53,7 @@ struct ModeManagerParams {
     a->Visit("failure_limit", &failure_limit);
     a->Visit("allow_escalation", &allow_escalation);
     a->Visit("skip_unreachable_waypoints", &skip_unreachable_waypoints);
+    a->Visit("route_view", &route_view);
   }
   void Validate() const;  ///< throws std::invalid_argument naming the field
 };
@@ -94,8 +100,11 @@ class ModeManager {
   /// Records that a classification was requested at t_s (its result may arrive later).
   void NoteClassificationRequested(double t_s);
 
-  /// A classifier result; std::nullopt is a failure (timeout, bad answer, …).
-  std::optional<ModeEvent> OnClassification(double t_s, std::optional<TerrainClass> terrain);
+  /// A classifier result; std::nullopt is a failure (timeout, bad answer, …). view_covers_route
+  /// false: the image did not see the route ahead, so a class below the current mode does not
+  /// count toward a step down (a safer one is still taken at once).
+  std::optional<ModeEvent> OnClassification(double t_s, std::optional<TerrainClass> terrain,
+                                            bool view_covers_route = true);
   /// Called every control tick with whether the active mode has a plan of its own, and whether
   /// the waypoint it plans for is the final one (only an intermediate one can be given up).
   std::optional<ModeEvent> OnPlanning(double t_s, bool has_own_plan, bool final_waypoint = true);

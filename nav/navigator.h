@@ -43,8 +43,9 @@ class Navigator {
   const Path2& path() const { return modes_[static_cast<int>(active_)]->path(); }
 
   /// A classifier result (std::nullopt = failure) for the manager.
-  std::optional<ModeEvent> OnClassification(double t_s, std::optional<TerrainClass> terrain) {
-    return manager_.OnClassification(t_s, terrain);
+  std::optional<ModeEvent> OnClassification(double t_s, std::optional<TerrainClass> terrain,
+                                            bool view_covers_route = true) {
+    return manager_.OnClassification(t_s, terrain, view_covers_route);
   }
 
   /// The way the rover came (ModeInput::trail_W), across modes.

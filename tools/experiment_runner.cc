@@ -17,6 +17,7 @@
 #include "nav/nav_params.h"
 #include "nav/navigator.h"
 #include "nav/pose2.h"
+#include "nav/route_view.h"
 #include "nav/validate.h"
 #include "nav/waypoints.h"
 #include "perception/elevation_map.h"
@@ -182,6 +183,7 @@ struct PendingClassification {
   std::optional<nav::TerrainClass> truth;
   double latency_s{0.0};
   int frame{-1};
+  bool view_covers_route{true};  ///< the image saw the route ahead (nav/route_view.h)
 };
 
 std::string Fmt(double v, int digits = 4) {
@@ -567,6 +569,19 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
         pc.latency_s = rp.geometric_latency_s;
       }
       pc.apply_s = t + pc.latency_s;
+      // the camera's view as navigation believes it (at the estimated pose) against the route
+      // ahead of the estimate
+      {
+        nav::ViewWedge wedge;
+        wedge.p_W = p_est + (cam.view.p_WC - p_true);
+        wedge.yaw_rad = est.yaw_rad() + (cam.view.yaw_rad - truth.yaw_rad());
+        wedge.horizontal_fov_rad = cam.view.horizontal_fov_rad;
+        const auto& rv = cfg.nav.manager.route_view;
+        pc.view_covers_route = nav::WedgeCoversRoute(
+            wedge,
+            nav::RouteAhead(p_est, server.waypoints(), server.current_waypoint_index(), rv.ahead_m),
+            rv);
+      }
       if (const auto* a = std::get_if<perception::TerrainAssessment>(&result)) {
         pc.terrain = a->terrain;
         pc.source = a->source;
@@ -601,11 +616,12 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
         body["terrain"] = nav::ToString(*pending->terrain);
       else
         body["error"] = pending->error;
+      body["view_covers_route"] = pending->view_covers_route;
       if (pending->frame >= 0)
         body["frame"] = "frames/frame_" + std::to_string(pending->frame) + ".jpg";
       event(t, "classification", body);
       if (pending->terrain) last_class = pending->terrain;
-      if (const auto ev = navigator.OnClassification(t, pending->terrain)) record_switch(t, *ev);
+      if (const auto ev = navigator.OnClassification(t, pending->terrain, pending->view_covers_route)) record_switch(t, *ev);
       pending.reset();
     }
 

@@ -112,6 +112,28 @@ TEST_CASE("Mode manager step-down count N is configurable") {
   }
 }
 
+TEST_CASE("A step down counts only images that saw the route ahead; a safer class applies regardless") {
+  ModeManagerParams p;
+  p.initial_mode = K;
+  ModeManager m(p);
+  // flat, but of other ground: no step down however often, and the count starts over
+  m.OnClassification(0.0, F, /*view_covers_route=*/false);
+  m.OnClassification(5.0, F, false);
+  m.OnClassification(10.0, F, false);
+  CHECK(m.mode() == K);
+  CHECK(m.pending_step_down() == 0);
+  m.OnClassification(15.0, F, true);
+  CHECK(m.pending_step_down() == 1);
+  m.OnClassification(20.0, F, false);  // an image off the route between two on it
+  CHECK(m.pending_step_down() == 0);
+  m.OnClassification(25.0, F, true);
+  m.OnClassification(30.0, F, true);
+  CHECK(m.mode() == E);
+  // a safer class is taken at once even from an image off the route
+  m.OnClassification(35.0, C, false);
+  CHECK(m.mode() == K);
+}
+
 TEST_CASE("Mode manager escalates a mode without a plan for T seconds, then stops") {
   ModeManagerParams p;
   p.initial_mode = E;
@@ -231,5 +253,9 @@ TEST_CASE("ModeManagerParams::Validate names the bad field") {
   p = {};
   p.classification_period_s = -5;
   CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("classification_period_s"),
+                       std::invalid_argument);
+  p = {};
+  p.route_view.ahead_m = 0.0;
+  CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("route_view.ahead_m"),
                        std::invalid_argument);
 }

@@ -1,0 +1,52 @@
+#include "nav/route_view.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "nav/validate.h"
+
+namespace rover::nav {
+
+void RouteViewParams::Validate() const {
+  CheckRange("ahead_m", ahead_m, 0.5, 100.0);
+  CheckRange("near_m", near_m, 0.0, 50.0);
+  CheckThat(near_m < ahead_m, "near_m", "must be < ahead_m");
+  CheckRange("step_m", step_m, 0.05, 10.0);
+}
+
+Path2 RouteAhead(const Eigen::Vector2d& p_W, const std::vector<Eigen::Vector2d>& waypoints_W,
+                 int next, double ahead_m) {
+  Path2 route{p_W};
+  double left = ahead_m;
+  for (int i = std::max(0, next); i < static_cast<int>(waypoints_W.size()) && left > 0.0; ++i) {
+    const Eigen::Vector2d d = waypoints_W[i] - route.back();
+    const double len = d.norm();
+    if (len < 1e-9) continue;
+    if (len >= left) {
+      route.push_back(route.back() + d * (left / len));
+      break;
+    }
+    route.push_back(waypoints_W[i]);
+    left -= len;
+  }
+  return route;
+}
+
+bool WedgeCoversRoute(const ViewWedge& view, const Path2& route_W, const RouteViewParams& params) {
+  if (!params.enabled) return true;
+  const double length = PathLength(route_W);
+  const double half_fov = 0.5 * view.horizontal_fov_rad;
+  for (double s = params.near_m; s <= std::min(length, params.ahead_m) + 1e-9; s += params.step_m) {
+    const Eigen::Vector2d d = PointAtArcLength(route_W, s) - view.p_W;
+    const double range = d.norm();
+    if (range > view.max_range_m) return false;
+    if (range < params.near_m) continue;  // the route doubles back under the mast
+    const double off =
+        std::remainder(std::atan2(d.y(), d.x()) - view.yaw_rad, 2.0 * std::numbers::pi);
+    if (std::abs(off) > half_fov) return false;
+  }
+  return true;
+}
+
+}  // namespace rover::nav
