@@ -50,18 +50,21 @@ namespace {
 
 // The tracks the poses after X_WR are judged with: `tracks` when the start pose is clear with
 // `start_tracks`; the bare wheels (no margin) when only the margin meets something at the start
-// (the rover came within its clearance of a rock: it may move on, but no wheel onto it); none
-// (nullopt: every motion allowed) when a bare wheel meets a cell already, where refusing
-// every motion would leave the rover standing on what the map shows under it.
-std::optional<StraddleParams> JudgedTracks(const GridMap& map, const std::string& layer,
-                                           const StraddleParams& tracks,
-                                           const StraddleParams& start_tracks,
-                                           const Eigen::Isometry2d& X_WR) {
-  if (TracksClearAt(map, layer, start_tracks, X_WR)) return tracks;
+// (the rover came within its clearance of a rock: it may move on, but no wheel onto it); when a
+// bare wheel meets cells already, the bare wheels with those cells exempt: the rover may move
+// off what the map shows under it, but no wheel onto any other cell. (Every motion was allowed
+// there before: on Gale, multi seed 4, a wheel standing at the edge of mapped rock 8047 made
+// the turn on the spot that swung the rear wheel into it.)
+struct Judged {
+  StraddleParams tracks;
+  std::vector<int> exempt;  // ascending cell indices
+};
+Judged JudgedTracks(const GridMap& map, const std::string& layer, const StraddleParams& tracks,
+                    const StraddleParams& start_tracks, const Eigen::Isometry2d& X_WR) {
+  if (TracksClearAt(map, layer, start_tracks, X_WR)) return {tracks, {}};
   StraddleParams bare = tracks;
   bare.margin_m = 0.0;
-  if (TracksClearAt(map, layer, bare, X_WR)) return bare;
-  return std::nullopt;
+  return {bare, TrackObstacleCells(map, layer, bare, X_WR)};
 }
 
 // CommandClear and PosesClear: the poses after X_WR tested with the judged tracks
@@ -70,10 +73,11 @@ bool PosesClearFrom(const GridMap& map, const std::string& layer, const Straddle
                     Eigen::Vector2d* blocking_W, bool unknown_blocks,
                     const StraddleParams& start_tracks) {
   if (!tracks.enabled()) return true;
-  const auto judged = JudgedTracks(map, layer, tracks, start_tracks, X_WR);
-  if (!judged) return true;
+  const Judged judged = JudgedTracks(map, layer, tracks, start_tracks, X_WR);
+  const std::vector<int>* exempt = judged.exempt.empty() ? nullptr : &judged.exempt;
   for (const auto& X : poses)
-    if (!TracksClearAt(map, layer, *judged, X, blocking_W, unknown_blocks ? &X_WR : nullptr))
+    if (!TracksClearAt(map, layer, judged.tracks, X, blocking_W,
+                       unknown_blocks ? &X_WR : nullptr, exempt))
       return false;
   return true;
 }

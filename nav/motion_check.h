@@ -61,10 +61,10 @@ std::vector<Eigen::Isometry2d> ProjectCommand(const Eigen::Isometry2d& X_WR,
                                               const MotionCheckParams& params);
 
 /// True when the wheel tracks are clear (TracksClearAt on `layer`, at the exact heading) at every
-/// pose ProjectCommand gives for `duration_s`. Also true when the start pose's own tracks are
-/// blocked: the map then shows something under a wheel that the rover stands beside or on, and
-/// refusing every motion would leave it there (the planner's start exemption, for the same
-/// reason). `blocking_W`, when given and the command is refused, receives the blocking cell.
+/// pose ProjectCommand gives for `duration_s`. When the start pose's own tracks are blocked (the
+/// map shows something under a wheel that the rover stands beside or on), the cells under the
+/// bare wheels there do not refuse a command, since refusing every motion would leave it there
+/// (the planner's start exemption, for the same reason); any other cell still does. `blocking_W`, when given and the command is refused, receives the blocking cell.
 /// With `unknown_blocks`, the tracks must also stay on observed cells, but for those under the
 /// rover at its start pose (a turn on the spot swings the rear wheels over ground no sensor has
 /// seen). `start_tracks`, when given, is what the start pose is tested with (e.g. without the

@@ -126,10 +126,15 @@ bool UnderRover(const StraddleParams& p, const Eigen::Isometry2d& X, const Eigen
 
 }  // namespace
 
-bool TracksClearAt(const GridMap& map, const std::string& layer, const StraddleParams& params,
-                   const Eigen::Isometry2d& X_WR, Eigen::Vector2d* blocking_W,
-                   const Eigen::Isometry2d* unknown_exempt_W) {
-  if (!params.enabled()) return true;
+namespace {
+
+// Calls visit(index, centre) for each cell of `layer` that overlaps a track at X_WR and would
+// block it (an obstacle, or an unknown cell outside the rover at unknown_exempt_W when that is
+// given), until visit returns true; returns whether it did.
+template <class Visit>
+bool VisitTrackCells(const GridMap& map, const std::string& layer, const StraddleParams& params,
+                     const Eigen::Isometry2d& X_WR, const Eigen::Isometry2d* unknown_exempt_W,
+                     Visit&& visit) {
   const auto& cost = map.layer(layer);
   const double res = map.resolution_m();
   const Eigen::Vector2d p = X_WR.translation();
@@ -151,18 +156,47 @@ bool TracksClearAt(const GridMap& map, const std::string& layer, const StraddleP
     const int y1 = std::min(map.size_y() - 1, static_cast<int>(std::floor(hi.y())));
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
-        const float v = cost[y * map.size_x() + x];
+        const int idx = y * map.size_x() + x;
+        const float v = cost[idx];
         const bool unknown = v < 0.0f;
         if (unknown ? unknown_exempt_W == nullptr : v < params.obstacle_cost) continue;
         const Eigen::Vector2d q = map.origin_W() + res * Eigen::Vector2d(x + 0.5, y + 0.5);
         const Eigen::Vector2d d = q - centre;
         if (std::abs(d.dot(ax)) > half_length || std::abs(d.dot(ay)) > half_width) continue;
         if (unknown && UnderRover(params, *unknown_exempt_W, q, e)) continue;
-        if (blocking_W) *blocking_W = q;
-        return false;
+        if (visit(idx, q)) return true;
       }
   }
-  return true;
+  return false;
+}
+
+}  // namespace
+
+bool TracksClearAt(const GridMap& map, const std::string& layer, const StraddleParams& params,
+                   const Eigen::Isometry2d& X_WR, Eigen::Vector2d* blocking_W,
+                   const Eigen::Isometry2d* unknown_exempt_W, const std::vector<int>* exempt_cells) {
+  if (!params.enabled()) return true;
+  return !VisitTrackCells(map, layer, params, X_WR, unknown_exempt_W,
+                          [&](int idx, const Eigen::Vector2d& q) {
+                            if (exempt_cells &&
+                                std::binary_search(exempt_cells->begin(), exempt_cells->end(), idx))
+                              return false;
+                            if (blocking_W) *blocking_W = q;
+                            return true;
+                          });
+}
+
+std::vector<int> TrackObstacleCells(const GridMap& map, const std::string& layer,
+                                    const StraddleParams& params, const Eigen::Isometry2d& X_WR) {
+  std::vector<int> cells;
+  if (!params.enabled()) return cells;
+  VisitTrackCells(map, layer, params, X_WR, nullptr, [&](int idx, const Eigen::Vector2d&) {
+    cells.push_back(idx);
+    return false;
+  });
+  std::sort(cells.begin(), cells.end());
+  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+  return cells;
 }
 
 }  // namespace rover::nav

@@ -67,9 +67,16 @@ bool TracksClear(const GridMap& map, const std::vector<std::uint8_t>& masks,
 /// reads for the default rover at 0.1 m; for checking a few poses, not a whole map.
 /// `blocking_W`, when given, receives the centre of the first cell found under a track. With
 /// `unknown_exempt_W`, unknown cells block too, except those under the rover at that pose
-/// (where it stands: its own footprint is the sensors' blind spot).
+/// (where it stands: its own footprint is the sensors' blind spot). Cells whose index is in
+/// `exempt_cells` (ascending) do not block.
 bool TracksClearAt(const GridMap& map, const std::string& layer, const StraddleParams& params,
                    const Eigen::Isometry2d& X_WR, Eigen::Vector2d* blocking_W = nullptr,
-                   const Eigen::Isometry2d* unknown_exempt_W = nullptr);
+                   const Eigen::Isometry2d* unknown_exempt_W = nullptr,
+                   const std::vector<int>* exempt_cells = nullptr);
+
+/// The indices (ascending, each once) of the cells of `layer` with cost >= obstacle_cost under
+/// either track at X_WR; empty when !params.enabled().
+std::vector<int> TrackObstacleCells(const GridMap& map, const std::string& layer,
+                                    const StraddleParams& params, const Eigen::Isometry2d& X_WR);
 
 }  // namespace rover::nav

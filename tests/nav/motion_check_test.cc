@@ -58,7 +58,7 @@ TEST_CASE("A turn on the spot that swings a rear wheel onto a rock just straddle
   CHECK(CommandClear(map, "cost", Rover(), X, right, 0.15 / 0.3, params));
 }
 
-TEST_CASE("A command from a pose whose tracks are already blocked is not refused") {
+TEST_CASE("A command from a pose whose tracks are already blocked is not refused for that block") {
   const Eigen::Vector2d p(10.0, 10.0);
   const GridMap map = MapWithRock(p + Eigen::Vector2d(0.0, 1.4));  // under the left track now
   DriveCommand ahead;
@@ -224,9 +224,36 @@ TEST_CASE("Poses are clear unless a track meets a rock, and the start pose's own
       PosesClear(map, "cost", Rover(), X, ProjectCommand(X, ahead, 1.5, params), &blocking));
   CHECK((blocking - (p + Eigen::Vector2d(2.5, -1.4))).norm() < 0.1);
   CHECK(PosesClear(map, "cost", Rover(), X, ProjectCommand(X, ahead, 0.5, params)));  // 0.4 m
-  // standing with the rock under the track already: nothing is refused
+  // standing with the rock under the track already: driving on over it is not refused
   const Eigen::Isometry2d on = MakePose2(p.x() + 1.5, p.y(), 0.0);
   CHECK(PosesClear(map, "cost", Rover(), on, ProjectCommand(on, ahead, 1.5, params)));
+}
+
+TEST_CASE("A rover with a wheel on a mapped rock may move off it, but no wheel onto another rock") {
+  // Gale multi seed 4: the rear wheel at the edge of a mapped rock; the turn on the spot that
+  // swung it through the rest of the rock was allowed, since the start was blocked already
+  const Eigen::Vector2d p(10.0, 10.0);
+  GridMap map = MapWithRock(p + Eigen::Vector2d(0.0, 1.4));  // under the left track
+  const Eigen::Isometry2d X = MakePose2(p.x(), p.y(), 0.0);
+  MotionCheckParams params;
+  DriveCommand ahead;
+  ahead.v_mps = 0.5;
+  DriveCommand right;
+  right.omega_radps = -0.3;
+  CHECK(CommandClear(map, "cost", Rover(), X, ahead, 1.5, params));
+  CHECK(CommandClear(map, "cost", Rover(), X, right, 1.5708 / 0.3, params));
+  // a second rock 2.2 m behind, which the turn swings a rear wheel through (as in the test of a
+  // clear start above): refused now, though the start is blocked; driving ahead is still clear
+  map.layer("cost")[map.Index(*map.CellOf(p + Eigen::Vector2d(-2.2, 0.3)))] = 95.0f;
+  Eigen::Vector2d blocking(0, 0);
+  CHECK_FALSE(CommandClear(map, "cost", Rover(), X, right, 1.5708 / 0.3, params, &blocking));
+  CHECK((blocking - (p + Eigen::Vector2d(-2.2, 0.3))).norm() < 0.1);
+  CHECK(CommandClear(map, "cost", Rover(), X, ahead, 1.5, params));
+  // the cells under the bare tracks at a pose, each once
+  const std::vector<int> under = TrackObstacleCells(map, "cost", Rover(), X);
+  REQUIRE(under.size() == 1);
+  CHECK(under[0] == map.Index(*map.CellOf(p + Eigen::Vector2d(0.0, 1.4))));
+  CHECK(TrackObstacleCells(map, "cost", StraddleParams{}, X).empty());
 }
 
 }  // namespace
