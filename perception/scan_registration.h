@@ -31,7 +31,14 @@ namespace rover::perception {
 
 struct ScanRegistrationParams {
   bool enabled{true};  ///< the closed loop takes pose fixes (conservative: depth scans)
-  bool lidar{true};    ///< the safe mode's lidar scans too, against an elevation map of their own
+  bool lidar{true};    ///< the safe mode's lidar scans too
+  /// Both sensors' scans register against one map that each fuses into, so that a fix matches
+  /// the latest ground wherever it was seen from. false: each against a map of its own (the
+  /// depth camera's is the conservative mode's, the lidar's one kept for the fixes alone); a
+  /// mode switched to then matches ground its sensor saw before the other mode drove on,
+  /// and its first fix pulls the estimate back toward that older frame, away from the cells the
+  /// other mode has just mapped around the rover (mixed multi seed 5: 8 cm, at a rock's edge).
+  bool shared_map{true};
   int max_points{3000};       ///< the scan is thinned evenly to at most this many, 50..1000000
   int max_iterations{10};     ///< Gauss–Newton iterations, 1..100
   double max_variance_m2{4e-4};  ///< only map cells known at least this well match, (0, 1] m²
@@ -62,6 +69,7 @@ struct ScanRegistrationParams {
   void Serialize(A* a) {
     a->Visit("enabled", &enabled);
     a->Visit("lidar", &lidar);
+    a->Visit("shared_map", &shared_map);
     a->Visit("max_points", &max_points);
     a->Visit("max_iterations", &max_iterations);
     a->Visit("max_variance_m2", &max_variance_m2);

@@ -373,20 +373,27 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
     map->MoveTo(est.X_WR.translation().head<2>());
     map->Update(HitPoints(depth.cloud), BelievedSensorPose(truth.X_WR, est.X_WR, depth.cloud.X_WL));
   };
-  // the pose fixes (the rover's visual odometry, tools/pose_fix.h): the conservative mode's
-  // depth scans register against its own map; the safe mode's lidar scans against one of their
-  // own (the safe mode plans on the obstacle map, which has no surface)
-  perception::ElevationMapParams lidar_elevation_params = cfg.elevation_map;
-  lidar_elevation_params.max_range_m =
-      std::min(lidar_elevation_params.max_range_m, cfg.obstacle_map.max_range_m);
-  FixMap lidar_elevation(lidar_elevation_params);
+  // the pose fixes (the rover's visual odometry, tools/pose_fix.h): by default the depth and
+  // lidar scans register against one map of their own (registration.shared_map); else the
+  // conservative mode's depth scans against its map and the safe mode's lidar scans against one
+  // kept for them (the safe mode plans on the obstacle map, which has no surface)
+  perception::ElevationMapParams fix_map_params = cfg.elevation_map;
+  fix_map_params.max_range_m = std::min(fix_map_params.max_range_m, cfg.obstacle_map.max_range_m);
+  FixMap fix_map(fix_map_params);
   // est is the estimator's own estimate (unless --pose truth): a fix corrects it in place
   sim::RoverSim* const fix_into = cfg.registration.enabled && !pose_truth ? &rsim : nullptr;
+  // `also`: a map the scan is fused into too, at the corrected pose
   auto fix_and_fuse = [&](FixMap* map, const sim::PointCloud& cloud, const sim::RoverState& truth,
-                          const sim::PoseEstimate& est) {
+                          const sim::PoseEstimate& est, FixMap* also = nullptr) {
     const std::vector<Eigen::Vector3f> points_L = HitPoints(cloud);
     const Eigen::Isometry3d X_RL = truth.X_WR.inverse() * cloud.X_WL;
-    if (const auto reg = FixPoseAndFuse(map, points_L, X_RL, est, fix_into, cfg.registration)) {
+    const auto reg = FixPoseAndFuse(map, points_L, X_RL, est, fix_into, cfg.registration);
+    if (also) {
+      also->map.MoveTo(est.X_WR.translation().head<2>());
+      also->map.Update(points_L, est.X_WR * X_RL);
+      also->distance_at_scan_m = est.distance_m;
+    }
+    if (reg) {
       if (reg->accepted) {
         ++m.pose_fixes;
         m.pose_fix_total_m += reg->correction.translation_m.head<2>().norm();
@@ -509,7 +516,7 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
       prof.lidar_s += seconds_since(lidar0);
       // the fix first: the obstacle map takes the scan at the corrected pose
       const std::vector<Eigen::Vector3f> points_L =
-          fix_into && cfg.registration.lidar ? fix_and_fuse(&lidar_elevation, cloud, truth, est)
+          fix_into && cfg.registration.lidar ? fix_and_fuse(&fix_map, cloud, truth, est)
                                              : HitPoints(cloud);
       obstacle_mapper.Insert(points_L, BelievedSensorPose(truth.X_WR, est.X_WR, cloud.X_WL));
       const nav::GridMap grid = obstacle_mapper.Extract(est.X_WR.translation());
@@ -520,9 +527,12 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
     }
     if (mode == nav::Mode::kConservative && t + 1e-9 >= next_elevation_s) {
       const auto depth0 = Clock::now();
-      fix_and_fuse(&elevation,
-                   sim::RenderDepth(rsim.world(), depth_camera, truth.X_WR, t, sensor_rng).cloud,
-                   truth, est);
+      const sim::PointCloud cloud =
+          sim::RenderDepth(rsim.world(), depth_camera, truth.X_WR, t, sensor_rng).cloud;
+      if (cfg.registration.shared_map)
+        fix_and_fuse(&fix_map, cloud, truth, est, &elevation);
+      else
+        fix_and_fuse(&elevation, cloud, truth, est);
       const auto cost0 = Clock::now();
       prof.depth_s += seconds_since(depth0);
       const nav::GridMap cost =
