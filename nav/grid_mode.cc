@@ -248,11 +248,29 @@ std::optional<DriveCommand> GridMode::RetreatCommand(const ModeInput& in) {
   const PurePursuitParams& pp = params_.pursuit;
   const PathProjection here = ProjectOntoPath(path_, in.X_WR.translation(), pursuit_.segment);
   if (PathLength(path_) - here.arc_length_m < pp.goal_tolerance_m) return std::nullopt;
+  // the ground the wheels had under them on the way in does not refuse the way back: the rover
+  // stood there, so a cell mapped on it since is the map's error (a rock's edge seen from
+  // another place, or the estimate corrected by a fix), which would otherwise wall the rover in
+  // where it stands (mixed multi seed 1: both retreats refused at their first step by a cell
+  // 0.3 m outside the start's wheel tracks, at the cluster before waypoint 8)
+  const std::vector<int> trail_cells =
+      PathTrackCells(*in.local_map, "cost", CheckTracks(), path_);
   if (retreat_tail_first_) {
     // unobserved ground does not stop it: the wheels have just been there, and a mode switched
     // to on the way (its map just started) has not seen what lies behind
     const StraddleParams tracks = RetreatTracks();
-    return ReverseAlongPath(in, pp, &tracks, &pursuit_);
+    if (const auto cmd = ReverseAlongPath(in, pp, &tracks, &pursuit_, &trail_cells)) return cmd;
+    // the pursuit's swing back onto the trail is refused (its nose swings out over ground the
+    // way in did not cover): straight back while that is clear, then the pursuit again
+    const DriveCommand straight{-0.5 * params_.speed_mps, 0.0, 0.0};
+    if (!Rolling(in) || in.speed_mps < 0.0) {
+      if (PosesClear(*in.local_map, "cost", tracks, in.X_WR,
+                     ProjectCommand(in.X_WR, straight, params_.motion_check.horizon_s,
+                                    params_.motion_check),
+                     nullptr, &trail_cells))
+        return straight;
+    }
+    return std::nullopt;
   }
   // facing the way back: drive it nose first, arcs only
   PurePursuitParams arc = pp;
@@ -264,7 +282,7 @@ std::optional<DriveCommand> GridMode::RetreatCommand(const ModeInput& in) {
                                                  std::max(0.0, in.speed_mps), arc, &scratch);
   if (step.goal_reached || step.cmd.v_mps <= 0.0 ||
       std::abs(step.heading_error_rad) > 0.5 * std::numbers::pi ||
-      !PursuitClear(in, arc, nullptr, &retreat_tracks))
+      !PursuitClear(in, arc, nullptr, &retreat_tracks, &trail_cells))
     return std::nullopt;
   pursuit_ = scratch;
   return step.cmd;
@@ -477,11 +495,12 @@ bool GridMode::TurnClear(const ModeInput& in, const DriveCommand& turn, double t
 }
 
 bool GridMode::PursuitClear(const ModeInput& in, const PurePursuitParams& pp,
-                            Eigen::Vector2d* blocking_W, const StraddleParams* tracks) const {
+                            Eigen::Vector2d* blocking_W, const StraddleParams* tracks,
+                            const std::vector<int>* exempt_cells) const {
   return PosesClear(*in.local_map, "cost", tracks ? *tracks : CheckTracks(), in.X_WR,
                     RolloutPursuit(in.X_WR, path_, params_.speed_mps, in.speed_mps, pp, pursuit_,
                                    params_.motion_check.horizon_s, params_.motion_check),
-                    blocking_W);
+                    blocking_W, exempt_cells);
 }
 
 GridMode::SafeChoice GridMode::SafeCommand(const ModeInput& in, const PurePursuitOutput& pursuit,
@@ -640,7 +659,8 @@ GridMode::SafeChoice GridMode::Recover(const ModeInput& in, const PurePursuitPar
 std::optional<DriveCommand> GridMode::ReverseAlongPath(const ModeInput& in,
                                                        const PurePursuitParams& pp,
                                                        const StraddleParams* tracks,
-                                                       PurePursuitState* advanced) const {
+                                                       PurePursuitState* advanced,
+                                                       const std::vector<int>* exempt_cells) const {
   const Eigen::Isometry2d X_turned = in.X_WR * Eigen::Rotation2Dd(std::numbers::pi);
   PurePursuitParams arc = pp;
   arc.rotate_min_angle_rad = 0.0;  // arcs only: a turn on the spot is what was refused
@@ -656,7 +676,8 @@ std::optional<DriveCommand> GridMode::ReverseAlongPath(const ModeInput& in,
       RolloutPursuit(X_turned, path_, speed, measured, arc, pursuit_,
                      params_.motion_check.horizon_s, params_.motion_check);
   for (auto& X : poses) X = X * Eigen::Rotation2Dd(std::numbers::pi);
-  if (!PosesClear(*in.local_map, "cost", tracks ? *tracks : CheckTracks(), in.X_WR, poses))
+  if (!PosesClear(*in.local_map, "cost", tracks ? *tracks : CheckTracks(), in.X_WR, poses,
+                  nullptr, exempt_cells))
     return std::nullopt;
   if (advanced) *advanced = scratch;
   DriveCommand cmd = step.cmd;

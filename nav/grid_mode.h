@@ -211,7 +211,8 @@ class GridMode final : public NavigationMode {
   /// PosesClear for pure pursuit with `pp` rolled out over motion_check.horizon_s.
   bool PursuitClear(const ModeInput& in, const PurePursuitParams& pp,
                     Eigen::Vector2d* blocking_W = nullptr,
-                    const StraddleParams* tracks = nullptr) const;
+                    const StraddleParams* tracks = nullptr,
+                    const std::vector<int>* exempt_cells = nullptr) const;
   /// SafeCommand's check of a driving command (check_drive).
   SafeChoice SafeDrive(const ModeInput& in, const PurePursuitOutput& pursuit,
                        const PurePursuitParams& pp);
@@ -227,10 +228,12 @@ class GridMode final : public NavigationMode {
   /// at half the mode's speed, rolled out and its tracks checked at the real headings. nullopt
   /// when the carrot is not behind the rover or the rollout is not clear. `tracks`: what the
   /// rollout is checked with (default CheckTracks); `advanced`, when given and a command is
-  /// returned, receives the pursuit state after this step.
+  /// returned, receives the pursuit state after this step; cells in `exempt_cells` do not
+  /// refuse it (PosesClear).
   std::optional<DriveCommand> ReverseAlongPath(const ModeInput& in, const PurePursuitParams& pp,
                                                const StraddleParams* tracks = nullptr,
-                                               PurePursuitState* advanced = nullptr) const;
+                                               PurePursuitState* advanced = nullptr,
+                                               const std::vector<int>* exempt_cells = nullptr) const;
   /// The wheel tracks a retreat is checked with (CheckTracks + retreat_margin_m).
   StraddleParams RetreatTracks() const;
   ReplanReason Trigger(const ModeInput& in, const PathState& state) const;

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <numbers>
 #include <optional>
 
+#include "nav/path.h"
 #include "nav/pose2.h"
 #include "nav/straddle.h"
 #include "nav/validate.h"
@@ -71,9 +73,16 @@ Judged JudgedTracks(const GridMap& map, const std::string& layer, const Straddle
 bool PosesClearFrom(const GridMap& map, const std::string& layer, const StraddleParams& tracks,
                     const Eigen::Isometry2d& X_WR, const std::vector<Eigen::Isometry2d>& poses,
                     Eigen::Vector2d* blocking_W, bool unknown_blocks,
-                    const StraddleParams& start_tracks) {
+                    const StraddleParams& start_tracks,
+                    const std::vector<int>* more_exempt = nullptr) {
   if (!tracks.enabled()) return true;
-  const Judged judged = JudgedTracks(map, layer, tracks, start_tracks, X_WR);
+  Judged judged = JudgedTracks(map, layer, tracks, start_tracks, X_WR);
+  if (more_exempt && !more_exempt->empty()) {
+    std::vector<int> both;
+    std::set_union(judged.exempt.begin(), judged.exempt.end(), more_exempt->begin(),
+                   more_exempt->end(), std::back_inserter(both));
+    judged.exempt = std::move(both);
+  }
   const std::vector<int>* exempt = judged.exempt.empty() ? nullptr : &judged.exempt;
   for (const auto& X : poses)
     if (!TracksClearAt(map, layer, judged.tracks, X, blocking_W,
@@ -117,8 +126,35 @@ std::vector<Eigen::Isometry2d> RolloutPursuit(const Eigen::Isometry2d& X_WR, con
 
 bool PosesClear(const GridMap& map, const std::string& layer, const StraddleParams& tracks,
                 const Eigen::Isometry2d& X_WR, const std::vector<Eigen::Isometry2d>& poses,
-                Eigen::Vector2d* blocking_W) {
-  return PosesClearFrom(map, layer, tracks, X_WR, poses, blocking_W, false, tracks);
+                Eigen::Vector2d* blocking_W, const std::vector<int>* exempt_cells) {
+  return PosesClearFrom(map, layer, tracks, X_WR, poses, blocking_W, false, tracks, exempt_cells);
+}
+
+std::vector<int> PathTrackCells(const GridMap& map, const std::string& layer,
+                                const StraddleParams& tracks, const Path2& path_W,
+                                double spacing_m) {
+  std::vector<int> cells;
+  if (!tracks.enabled() || path_W.size() < 2) return cells;
+  StraddleParams bare = tracks;
+  bare.margin_m = 0.0;
+  const double length = PathLength(path_W);
+  const double step = std::max(0.01, spacing_m);
+  for (double s = 0.0;; s += step) {
+    const double at = std::min(s, length);
+    const Eigen::Vector2d p = PointAtArcLength(path_W, at);
+    const Eigen::Vector2d d =
+        PointAtArcLength(path_W, std::min(length, at + 0.05)) -
+        PointAtArcLength(path_W, std::max(0.0, at - 0.05));
+    if (d.norm() > 1e-9) {
+      const std::vector<int> here =
+          TrackObstacleCells(map, layer, bare, MakePose2(p.x(), p.y(), std::atan2(d.y(), d.x())));
+      cells.insert(cells.end(), here.begin(), here.end());
+    }
+    if (at >= length) break;
+  }
+  std::sort(cells.begin(), cells.end());
+  cells.erase(std::unique(cells.begin(), cells.end()), cells.end());
+  return cells;
 }
 
 std::uint8_t BlockedTurnDirections(const GridMap& map, const std::string& layer,

@@ -87,10 +87,19 @@ std::vector<Eigen::Isometry2d> RolloutPursuit(const Eigen::Isometry2d& X_WR, con
                                               const MotionCheckParams& params);
 
 /// True when TracksClearAt holds at every pose of `poses` (see CommandClear for the start-pose
-/// exemption and for blocking_W).
+/// exemption and for blocking_W). Cells in `exempt_cells` (ascending indices) do not block
+/// either (e.g. PathTrackCells of the way the rover came).
 bool PosesClear(const GridMap& map, const std::string& layer, const StraddleParams& tracks,
                 const Eigen::Isometry2d& X_WR, const std::vector<Eigen::Isometry2d>& poses,
-                Eigen::Vector2d* blocking_W = nullptr);
+                Eigen::Vector2d* blocking_W = nullptr,
+                const std::vector<int>* exempt_cells = nullptr);
+
+/// The cells (ascending indices, each once) of `layer` with cost >= tracks.obstacle_cost under
+/// the bare tracks (no margin) of a rover on `path_W`, heading along it, every spacing_m of its
+/// length: the ground a rover that drove the path had under its wheels.
+std::vector<int> PathTrackCells(const GridMap& map, const std::string& layer,
+                                const StraddleParams& tracks, const Path2& path_W,
+                                double spacing_m = 0.1);
 
 /// The eight grid directions (bit k: k·45° counter-clockwise from +x) a rover at X_WR cannot
 /// turn to on the spot, the shorter way, without sweeping a track over a cell TracksClearAt

@@ -377,9 +377,8 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
   // lidar scans register against one map of their own (registration.shared_map); else the
   // conservative mode's depth scans against its map and the safe mode's lidar scans against one
   // kept for them (the safe mode plans on the obstacle map, which has no surface)
-  perception::ElevationMapParams fix_map_params = cfg.elevation_map;
-  fix_map_params.max_range_m = std::min(fix_map_params.max_range_m, cfg.obstacle_map.max_range_m);
-  FixMap fix_map(fix_map_params);
+  // (the lidar's scans reach only as far as the obstacle map reads them: see `lidar` above)
+  FixMap fix_map(cfg.elevation_map);
   // est is the estimator's own estimate (unless --pose truth): a fix corrects it in place
   sim::RoverSim* const fix_into = cfg.registration.enabled && !pose_truth ? &rsim : nullptr;
   // `also`: a map the scan is fused into too, at the corrected pose

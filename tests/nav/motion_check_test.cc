@@ -258,3 +258,42 @@ TEST_CASE("A rover with a wheel on a mapped rock may move off it, but no wheel o
 
 }  // namespace
 }  // namespace rover::nav
+
+namespace rover::nav {
+namespace {
+
+TEST_CASE("The cells under a driven path's wheel tracks exempt a drive back along it, no others") {
+  // the rover came east along y = 10 from x = 4 to x = 12; a cell since mapped under where its
+  // left track ran (x = 7), and one 1 m outside the track
+  GridMap map = MapWithRock({7.0, 11.4});
+  const int on_track = map.Index(*map.CellOf({7.0, 11.4}));
+  const Path2 came = {{4.0, 10.0}, {8.0, 10.0}, {12.0, 10.0}};
+  std::vector<int> cells = PathTrackCells(map, "cost", Rover(), came);
+  REQUIRE(cells.size() == 1);
+  CHECK(cells[0] == on_track);
+  // backing from x = 9, the rear of the left track (1.65 m behind the centre) reaches the cell
+  const Eigen::Isometry2d X = MakePose2(9.0, 10.0, 0.0);
+  DriveCommand back;
+  back.v_mps = -0.3;
+  const auto poses = ProjectCommand(X, back, 1.5, MotionCheckParams{});
+  CHECK_FALSE(PosesClear(map, "cost", Rover(), X, poses));
+  CHECK(PosesClear(map, "cost", Rover(), X, poses, nullptr, &cells));
+  // a cell beyond where the way in began still refuses: the way in from x = 8 left the ground
+  // from x = 6.35 back unvisited, and backing 0.9 m from x = 8.5 brings the track's rear to 5.95
+  map.layer("cost")[map.Index(*map.CellOf({6.25, 11.4}))] = 95.0f;
+  const Path2 came_from_8 = {{8.0, 10.0}, {12.0, 10.0}};
+  cells = PathTrackCells(map, "cost", Rover(), came_from_8);
+  CHECK(std::find(cells.begin(), cells.end(), on_track) != cells.end());
+  CHECK(std::find(cells.begin(), cells.end(), map.Index(*map.CellOf({6.25, 11.4}))) ==
+        cells.end());
+  const Eigen::Isometry2d X2 = MakePose2(8.5, 10.0, 0.0);
+  Eigen::Vector2d blocking(0, 0);
+  CHECK_FALSE(PosesClear(map, "cost", Rover(), X2, ProjectCommand(X2, back, 3.0, {}), &blocking,
+                         &cells));
+  CHECK((blocking - Eigen::Vector2d(6.25, 11.4)).norm() < 0.1);
+  CHECK(PathTrackCells(map, "cost", StraddleParams{}, came).empty());
+  CHECK(PathTrackCells(map, "cost", Rover(), {{4.0, 10.0}}).empty());
+}
+
+}  // namespace
+}  // namespace rover::nav
