@@ -22,6 +22,7 @@ void ScanRegistrationParams::Validate() const {
   nav::CheckRange("max_rms_m", max_rms_m, 1e-5, 1.0);
   nav::CheckRange("odometry_sigma_min_m", odometry_sigma_min_m, 1e-6, 10.0);
   nav::CheckRange("odometry_sigma_frac", odometry_sigma_frac, 0.0, 1.0);
+  nav::CheckRange("odometry_sigma_per_rad_m", odometry_sigma_per_rad_m, 0.0, 10.0);
   nav::CheckRange("yaw_sigma_rad", yaw_sigma_rad, 1e-6, 1.0);
   nav::CheckRange("z_sigma_m", z_sigma_m, 1e-6, 100.0);
   nav::CheckRange("tilt_sigma_rad", tilt_sigma_rad, 1e-6, 1.0);
@@ -122,12 +123,14 @@ Normal Accumulate(const ElevationMap& map, const std::vector<Eigen::Vector3f>& p
 
 ScanRegistration RegisterScan(const ElevationMap& map, const std::vector<Eigen::Vector3f>& points_W,
                               const Eigen::Vector3d& pivot_W, double driven_since_fix_m,
-                              const ScanRegistrationParams& p) {
+                              const ScanRegistrationParams& p, double turned_since_fix_rad) {
   ScanRegistration out;
   out.correction.pivot_W = pivot_W;
   const int stride = std::max<int>(
       1, static_cast<int>((points_W.size() + p.max_points - 1) / std::max(1, p.max_points)));
-  const double sxy = p.odometry_sigma_min_m + p.odometry_sigma_frac * std::max(0.0, driven_since_fix_m);
+  const double sxy = p.odometry_sigma_min_m +
+                     p.odometry_sigma_frac * std::max(0.0, driven_since_fix_m) +
+                     p.odometry_sigma_per_rad_m * std::max(0.0, turned_since_fix_rad);
   const auto inv2 = [](double sigma) { return 1.0 / (sigma * sigma); };
   Matrix6d prior = Matrix6d::Zero();
   prior.diagonal() << inv2(sxy), inv2(sxy), inv2(p.z_sigma_m), inv2(p.tilt_sigma_rad),
@@ -171,7 +174,8 @@ ScanRegistration RegisterScan(const ElevationMap& map, const std::vector<Eigen::
 
 ScanRegistration RegisterCloud(const ElevationMap& map, const std::vector<Eigen::Vector3f>& points_L,
                                const Eigen::Isometry3d& X_WL, const Eigen::Vector3d& pivot_W,
-                               double driven_since_fix_m, const ScanRegistrationParams& params) {
+                               double driven_since_fix_m, const ScanRegistrationParams& params,
+                               double turned_since_fix_rad) {
   const double r_min = map.params().min_range_m, r_max = map.params().max_range_m;
   std::vector<Eigen::Vector3f> points_W;
   points_W.reserve(points_L.size());
@@ -180,7 +184,7 @@ ScanRegistration RegisterCloud(const ElevationMap& map, const std::vector<Eigen:
     const double r = p.norm();
     if (r >= r_min && r <= r_max) points_W.push_back((X_WL * p).cast<float>());
   }
-  return RegisterScan(map, points_W, pivot_W, driven_since_fix_m, params);
+  return RegisterScan(map, points_W, pivot_W, driven_since_fix_m, params, turned_since_fix_rad);
 }
 
 }  // namespace rover::perception

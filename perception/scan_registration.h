@@ -56,9 +56,18 @@ struct ScanRegistrationParams {
   int min_points{200};        ///< fewer matching points: no fix, 3..1000000
   double max_correction_m{0.5};  ///< a larger horizontal correction is refused, (0, 100] m
   double max_rms_m{0.04};  ///< a fix whose matched points sit farther off is refused, (0, 1] m
-  /// The prior: σ of the odometry's horizontal error since the last fix, σ_min + frac × distance.
+  /// The prior: σ of the odometry's horizontal error since the last fix, σ_min + frac × distance
+  /// + per_rad × heading change.
   double odometry_sigma_min_m{0.005};  ///< (0, 10] m
   double odometry_sigma_frac{0.03};    ///< per metre driven since the last fix, [0, 1]
+  /// per radian turned since the last fix, [0, 10] m: a skid-steered rover slides sideways as it
+  /// turns, which its encoders do not see (mixed multi seed 1: 4-5 cm in a 0.45 rad turn on the
+  /// spot among rocks, where the 5 mm floor of the prior held the fixes back). Off by default:
+  /// 0.05 left more error on `rover bench pose` (challenging, depth: 0.20 against 0.09 m per
+  /// 100 m; 0.02: 0.15; lidar rocky 0.13 against 0.10), and on mixed conservative seed 3 the
+  /// heading drifted 0.7° in the rock field and the rover ended 5 m off the goal; mixed multi
+  /// went 4/5 against 3/5 (no hazard either way), which five chaotic runs cannot tell apart.
+  double odometry_sigma_per_rad_m{0.0};
   /// (0, 1] rad: the gyro drifts < 0.1° per 100 m, so the heading is held close (`rover bench
   /// pose`: 0.003 let the scans' own misfit turn the heading by 0.4–1.1° over 80 m)
   double yaw_sigma_rad{3e-4};
@@ -82,6 +91,7 @@ struct ScanRegistrationParams {
     a->Visit("max_rms_m", &max_rms_m);
     a->Visit("odometry_sigma_min_m", &odometry_sigma_min_m);
     a->Visit("odometry_sigma_frac", &odometry_sigma_frac);
+    a->Visit("odometry_sigma_per_rad_m", &odometry_sigma_per_rad_m);
     a->Visit("yaw_sigma_rad", &yaw_sigma_rad);
     a->Visit("tilt_sigma_rad", &tilt_sigma_rad);
     a->Visit("z_sigma_m", &z_sigma_m);
@@ -116,12 +126,14 @@ struct ScanRegistration {
 /// Never throws on data: an empty map or scan is a refusal with a reason.
 ScanRegistration RegisterScan(const ElevationMap& map, const std::vector<Eigen::Vector3f>& points_W,
                               const Eigen::Vector3d& pivot_W, double driven_since_fix_m,
-                              const ScanRegistrationParams& params);
+                              const ScanRegistrationParams& params,
+                              double turned_since_fix_rad = 0.0);
 
 /// The same for a sensor-frame cloud taken from the believed sensor pose X_WL; the points the
 /// map would not fuse (closer than its min_range_m, farther than its max_range_m) are left out.
 ScanRegistration RegisterCloud(const ElevationMap& map, const std::vector<Eigen::Vector3f>& points_L,
                                const Eigen::Isometry3d& X_WL, const Eigen::Vector3d& pivot_W,
-                               double driven_since_fix_m, const ScanRegistrationParams& params);
+                               double driven_since_fix_m, const ScanRegistrationParams& params,
+                               double turned_since_fix_rad = 0.0);
 
 }  // namespace rover::perception

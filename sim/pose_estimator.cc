@@ -75,6 +75,7 @@ void PoseEstimator::Update(const ImuSample& imu, const WheelEncoders& encoders, 
   estimate_.X_WR.linear() = q.normalized().toRotationMatrix();
   estimate_.X_WR.translation() += estimate_.X_WR.linear() * v_R * dt_s;
   estimate_.distance_m += v_R.norm() * dt_s;
+  estimate_.turned_rad += std::abs(dtheta.z());
   estimate_.t_s = imu.t_s;
 }
 

@@ -36,6 +36,7 @@ struct PoseEstimate {
   Eigen::Isometry3d X_WR{Eigen::Isometry3d::Identity()};
   Eigen::Vector3d v_R_mps{0, 0, 0};  ///< odometry velocity, rover frame
   double distance_m{0.0};            ///< odometry path length
+  double turned_rad{0.0};            ///< heading change, |gyro yaw rate| integrated
   double yaw_rad() const;
 };
 

@@ -391,6 +391,7 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
       also->map.MoveTo(est.X_WR.translation().head<2>());
       also->map.Update(points_L, est.X_WR * X_RL);
       also->distance_at_scan_m = est.distance_m;
+      also->turned_at_scan_rad = est.turned_rad;
     }
     if (reg) {
       if (reg->accepted) {
@@ -435,6 +436,7 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
       truth_pose.X_WR = truth.X_WR;
       truth_pose.v_R_mps = truth.X_WR.linear().transpose() * truth.v_W;
       truth_pose.distance_m = rsim.estimate().distance_m;
+      truth_pose.turned_rad = rsim.estimate().turned_rad;
     }
     const sim::PoseEstimate& est = pose_truth ? truth_pose : rsim.estimate();
     const Eigen::Vector2d p_true = truth.X_WR.translation().head<2>();

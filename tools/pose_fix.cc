@@ -10,13 +10,15 @@ std::optional<perception::ScanRegistration> FixPoseAndFuse(
   if (fix_into) {
     reg = perception::RegisterCloud(fix_map->map, points_L, est.X_WR * X_RL,
                                     est.X_WR.translation(),
-                                    est.distance_m - fix_map->distance_at_scan_m, params);
+                                    est.distance_m - fix_map->distance_at_scan_m, params,
+                                    est.turned_rad - fix_map->turned_at_scan_rad);
     if (reg->accepted)
       fix_into->CorrectEstimate(reg->correction.Transform());
     else if (reg->points_used == 0)
       reg.reset();  // nothing to match yet: no refusal
   }
   fix_map->distance_at_scan_m = est.distance_m;
+  fix_map->turned_at_scan_rad = est.turned_rad;
   fix_map->map.MoveTo(est.X_WR.translation().head<2>());
   fix_map->map.Update(points_L, est.X_WR * X_RL);
   return reg;

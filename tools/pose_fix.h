@@ -21,6 +21,7 @@ struct FixMap {
   explicit FixMap(const perception::ElevationMapParams& params) : map(params) {}
   perception::ElevationMap map;
   double distance_at_scan_m{0.0};
+  double turned_at_scan_rad{0.0};  ///< the odometry's heading change at its last scan
 };
 
 /// Registers a scan (sensor-frame returns; the sensor at X_RL on the rover) against `fix_map`

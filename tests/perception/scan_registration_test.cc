@@ -128,6 +128,26 @@ TEST_CASE("The prior limits what a short drive may correct: a tight prior moves 
   CHECK(std::abs(tight) < 0.5 * std::abs(loose));
 }
 
+TEST_CASE("A turn since the last fix widens the prior: the same scan is corrected further") {
+  // a rover that turned on the spot slid sideways unseen by its encoders: no distance driven,
+  // so only the turn term lets the fix follow the 10 cm the scan shows
+  const SyntheticTerrain t = RockyGround();
+  const ElevationMap map = MapOf(t);
+  const auto truth = SampleGrid(t, {-5.013, -5.027}, {5.0, 5.0}, 0.07);
+  const auto believed = Believed(truth, OdometryError(0.0, 0.1, 0.0, 0.0));
+  ScanRegistrationParams p;
+  p.odometry_sigma_min_m = 0.002;
+  p.odometry_sigma_per_rad_m = 0.1;
+  const double still = RegisterScan(map, believed, {0, 0, 0.5}, 0.0, p, 0.0).correction.translation_m.y();
+  const double turned = RegisterScan(map, believed, {0, 0, 0.5}, 0.0, p, 1.5).correction.translation_m.y();
+  CHECK(std::abs(turned + 0.1) < 0.01);  // σ = 0.152 m: the scan decides
+  CHECK(std::abs(still) < 0.6 * std::abs(turned));
+  // off: the turn changes nothing
+  p.odometry_sigma_per_rad_m = 0.0;
+  CHECK(RegisterScan(map, believed, {0, 0, 0.5}, 0.0, p, 1.5).correction.translation_m.y() ==
+        doctest::Approx(still));
+}
+
 TEST_CASE("An empty map, an empty scan or a scan far off the map is refused with no correction") {
   const SyntheticTerrain t = RockyGround();
   const auto truth = SampleGrid(t, {-5.013, -5.027}, {5.0, 5.0}, 0.07);

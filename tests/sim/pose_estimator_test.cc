@@ -2,6 +2,8 @@
 
 #include <doctest/doctest.h>
 
+#include <cmath>
+
 #include "sim/rover_sim.h"
 #include "tests/sim/sim_fixtures.h"
 
@@ -51,6 +53,38 @@ TEST_CASE("Dead reckoning drifts by less than 4 % of the distance on a 50 m driv
   CHECK(error / distance < 0.04);  // measured 2.4 m per 100 m: slip on the 3 deg slope
   CHECK(error > 0.0);              // the estimate is not the truth
   CHECK(yaw_error < 0.5 * M_PI / 180);
+}
+
+TEST_CASE("The estimate counts the heading change turned, both ways, and the distance driven") {
+  const TerrainModel t = PlaneTerrain(20, 20);
+  RoverSim sim(t, RoverModel{}, RoverSimParams{}, {10, 10, 0});
+  sim.StepTo(2.0);  // settle
+  const double turned0 = sim.estimate().turned_rad;
+  const double yaw0 = sim.estimate().yaw_rad();
+  // the estimate's own heading path, step by step: |Δyaw| summed, on level ground
+  double path = 0.0, last = yaw0;
+  auto step_until = [&](auto done, double t_max) {
+    while (!done() && sim.time_s() < t_max) {
+      REQUIRE(sim.Step() == StepStatus::kOk);
+      path += std::abs(std::remainder(sim.estimate().yaw_rad() - last, 2.0 * M_PI));
+      last = sim.estimate().yaw_rad();
+    }
+  };
+  // a turn on the spot left, then as far right, then stand
+  sim.SetCommand({0.0, 0.3});
+  step_until([&] { return sim.estimate().yaw_rad() - yaw0 >= 1.0; }, 20.0);
+  sim.SetCommand({0.0, -0.3});
+  step_until([&] { return sim.estimate().yaw_rad() - yaw0 <= 0.0; }, 40.0);
+  sim.SetCommand({0.0, 0.0});
+  const double t_end = sim.time_s() + 2.0;
+  step_until([] { return false; }, t_end);
+  const double turned = sim.estimate().turned_rad - turned0;
+  MESSAGE("turned " << turned << " rad; heading path " << path << " rad; net "
+                    << sim.estimate().yaw_rad() - yaw0);
+  CHECK(path > 2.0);  // 1 rad each way at least (the rover overshoots as it stops)
+  CHECK(turned == doctest::Approx(path).epsilon(0.02));  // not the net change
+  CHECK(std::abs(sim.estimate().yaw_rad() - yaw0) < 0.3);
+  CHECK(sim.estimate().distance_m < 0.5);  // turning on the spot drives (nearly) nowhere
 }
 
 }  // namespace
