@@ -98,8 +98,11 @@ std::vector<HazardEvent> SafetyMonitor::Update(const RoverState& state,
     anchor_yaw_ = yaw;
     anchor_t_ = t;
     anchored_ = true;
-  } else if (t - anchor_t_ > model_.safety.stuck_time_s) {
-    Raise(&out, {t, p, HazardKind::kStuck, "rover", "", t - anchor_t_});
+    stuck_for_s_ = 0.0;
+  } else {
+    stuck_for_s_ = t - anchor_t_;
+    if (stuck_for_s_ > model_.safety.stuck_time_s)
+      Raise(&out, {t, p, HazardKind::kStuck, "rover", "", stuck_for_s_});
   }
 
   // out of map

@@ -68,6 +68,9 @@ class SafetyMonitor {
   std::vector<HazardEvent> Update(const RoverState& state, const std::vector<Contact>& contacts);
   const std::vector<HazardEvent>& events() const { return events_; }
   int Count(HazardKind kind) const;
+  /// How long the rover has made no progress (as kStuck judges it) under a non-zero command, as
+  /// of the last Update; 0 once it moves or the command is zero.
+  double stuck_for_s() const { return stuck_for_s_; }
 
  private:
   void Raise(std::vector<HazardEvent>* out, HazardEvent e);
@@ -81,6 +84,7 @@ class SafetyMonitor {
   double anchor_yaw_{0.0};
   double anchor_t_{0.0};
   bool anchored_{false};
+  double stuck_for_s_{0.0};
 };
 
 }  // namespace rover::sim

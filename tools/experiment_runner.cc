@@ -355,7 +355,6 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
   nav::GridMap local;
   Eigen::Vector2d last_p = rsim.truth().X_WR.translation().head<2>();
   double last_energy = rsim.energy().total_wh();
-  double stuck_since = -1.0;
   int tick = 0;
   const auto loop_wall0 = std::chrono::steady_clock::now();
 
@@ -476,12 +475,14 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
         m.failure_reason = std::string(sim::ToString(h.kind)) + " with " + h.object + " at (" +
                            Fmt(h.p_W.x(), 1) + ", " + Fmt(h.p_W.y(), 1) + ") m";
       }
-      if (h.kind == sim::HazardKind::kStuck && stuck_since < 0.0) stuck_since = t;
     }
-    if (stuck_since >= 0.0 && t - stuck_since > rp.stuck_end_s && m.outcome.empty()) {
+    // stuck for good: still no progress stuck_end_s after the stuck hazard (a rover that
+    // slipped on a climb for 8 s and then drove on was ended here 30 s later: Gale conservative
+    // seed 1)
+    const double stuck_for = rsim.safety().stuck_for_s();
+    if (stuck_for > model.safety.stuck_time_s + rp.stuck_end_s && m.outcome.empty()) {
       m.outcome = "stuck";
-      m.failure_reason =
-          "no progress for " + Fmt(t - stuck_since, 0) + " s under a non-zero command";
+      m.failure_reason = "no progress for " + Fmt(stuck_for, 0) + " s under a non-zero command";
     }
 
     // metrics of the tick just driven, credited to the mode that drove it

@@ -28,7 +28,9 @@ struct RunnerParams {
   double goal_tolerance_m{3.0};
   double timeout_s{0.0};      ///< 0: 4 × route length / 0.5 m/s + 120 s
   bool stop_on_hazard{true};  ///< rock strike, rock step, belly contact, tip-over end the run
-  double stuck_end_s{30.0};   ///< a stuck hazard ends the run after this long, 1..600 s
+  /// A rover still stuck this long after its stuck hazard (no progress for the safety's
+  /// stuck_time_s) ends the run, 1..600 s; one that moves on drives on.
+  double stuck_end_s{30.0};
 
   template <class A>
   void Serialize(A* a) {

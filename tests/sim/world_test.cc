@@ -147,6 +147,34 @@ TEST_CASE("Driving at 2 m/s into a rock taller than the climbable step is stoppe
   CHECK(rock_hazards >= 1);
 }
 
+TEST_CASE("A rover pushing against a wall is stuck after stuck_time_s, and no longer once it backs away") {
+  TerrainModel t = PlaneTerrain(24, 12);
+  const RoverModel model;
+  t.rocks.push_back(BoxRock(7, {10.0, 6.0, 0.0}, 1.0, 8.0, 1.5));  // a wall across the way
+  RoverSim sim(t, model, Params(), {5.0, 6.0, 0.0});
+  sim.StepTo(0.5);
+  sim.SetCommand({0.3, 0.0});
+  double longest = 0.0;
+  while (sim.time_s() < 30.0) {
+    REQUIRE(sim.Step() == StepStatus::kOk);
+    longest = std::max(longest, sim.safety().stuck_for_s());
+  }
+  MESSAGE("stuck for " << sim.safety().stuck_for_s() << " s at x = "
+                       << sim.truth().X_WR.translation().x());
+  // it reaches the wall within about 10 s and pushes on for the rest
+  CHECK(sim.safety().stuck_for_s() > model.safety.stuck_time_s);
+  CHECK(sim.safety().stuck_for_s() == doctest::Approx(longest));
+  CHECK(sim.safety().Count(HazardKind::kStuck) >= 1);
+  // backing away is progress
+  sim.SetCommand({-0.3, 0.0});
+  sim.StepTo(sim.time_s() + 3.0);
+  CHECK(sim.safety().stuck_for_s() < 1.0);
+  // standing with no command is not stuck
+  sim.SetCommand({0.0, 0.0});
+  sim.StepTo(sim.time_s() + 12.0);
+  CHECK(sim.safety().stuck_for_s() == 0.0);
+}
+
 TEST_CASE("Driving at 2 m/s over rocks well below the climbable step raises no hazard") {
   TerrainModel t = PlaneTerrain(30, 12);
   const RoverModel model;
