@@ -263,13 +263,13 @@ std::optional<DriveCommand> GridMode::RetreatCommand(const ModeInput& in) {
     // the pursuit's swing back onto the trail is refused (its nose swings out over ground the
     // way in did not cover): straight back while that is clear, then the pursuit again
     const DriveCommand straight{-0.5 * params_.speed_mps, 0.0, 0.0};
-    if (!Rolling(in) || in.speed_mps < 0.0) {
-      if (PosesClear(*in.local_map, "cost", tracks, in.X_WR,
-                     ProjectCommand(in.X_WR, straight, params_.motion_check.horizon_s,
-                                    params_.motion_check),
-                     nullptr, &trail_cells))
-        return straight;
-    }
+    const bool rolling_forward = in.speed_mps > params_.motion_check.max_turn_start_speed_mps;
+    if (!rolling_forward &&
+        PosesClear(*in.local_map, "cost", tracks, in.X_WR,
+                   ProjectCommand(in.X_WR, straight, params_.motion_check.horizon_s,
+                                  params_.motion_check),
+                   nullptr, &trail_cells))
+      return straight;
     return std::nullopt;
   }
   // facing the way back: drive it nose first, arcs only

@@ -283,7 +283,7 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
   server.SetWaypoints(waypoints);
   nav::Navigator navigator(cfg.nav);
   perception::ObstacleMapper obstacle_mapper(cfg.obstacle_map);
-  FixMap elevation(cfg.elevation_map);  // the conservative mode's map (and its fixes')
+  FixMap elevation(cfg.elevation_map);  // the conservative mode's map (its fixes' too with registration.shared_map off)
 
   // --- the classifier and its camera ---
   const nav::GridMap oracle_grid = multi ? OracleGrid(terrain) : nav::GridMap{};
@@ -382,16 +382,11 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
   sim::RoverSim* const fix_into = cfg.registration.enabled && !pose_truth ? &rsim : nullptr;
   // `also`: a map the scan is fused into too, at the corrected pose
   auto fix_and_fuse = [&](FixMap* map, const sim::PointCloud& cloud, const sim::RoverState& truth,
-                          const sim::PoseEstimate& est, FixMap* also = nullptr) {
+                          const sim::PoseEstimate& est,
+                          perception::ElevationMap* also = nullptr) {
     const std::vector<Eigen::Vector3f> points_L = HitPoints(cloud);
     const Eigen::Isometry3d X_RL = truth.X_WR.inverse() * cloud.X_WL;
-    const auto reg = FixPoseAndFuse(map, points_L, X_RL, est, fix_into, cfg.registration);
-    if (also) {
-      also->map.MoveTo(est.X_WR.translation().head<2>());
-      also->map.Update(points_L, est.X_WR * X_RL);
-      also->distance_at_scan_m = est.distance_m;
-      also->turned_at_scan_rad = est.turned_rad;
-    }
+    const auto reg = FixPoseAndFuse(map, points_L, X_RL, est, fix_into, cfg.registration, also);
     if (reg) {
       if (reg->accepted) {
         ++m.pose_fixes;
@@ -532,7 +527,7 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
       const sim::PointCloud cloud =
           sim::RenderDepth(rsim.world(), depth_camera, truth.X_WR, t, sensor_rng).cloud;
       if (cfg.registration.shared_map)
-        fix_and_fuse(&fix_map, cloud, truth, est, &elevation);
+        fix_and_fuse(&fix_map, cloud, truth, est, &elevation.map);
       else
         fix_and_fuse(&elevation, cloud, truth, est);
       const auto cost0 = Clock::now();

@@ -5,7 +5,7 @@ namespace rover::tools {
 std::optional<perception::ScanRegistration> FixPoseAndFuse(
     FixMap* fix_map, const std::vector<Eigen::Vector3f>& points_L, const Eigen::Isometry3d& X_RL,
     const sim::PoseEstimate& est, sim::RoverSim* fix_into,
-    const perception::ScanRegistrationParams& params) {
+    const perception::ScanRegistrationParams& params, perception::ElevationMap* also_into) {
   std::optional<perception::ScanRegistration> reg;
   if (fix_into) {
     reg = perception::RegisterCloud(fix_map->map, points_L, est.X_WR * X_RL,
@@ -19,8 +19,11 @@ std::optional<perception::ScanRegistration> FixPoseAndFuse(
   }
   fix_map->distance_at_scan_m = est.distance_m;
   fix_map->turned_at_scan_rad = est.turned_rad;
-  fix_map->map.MoveTo(est.X_WR.translation().head<2>());
-  fix_map->map.Update(points_L, est.X_WR * X_RL);
+  for (perception::ElevationMap* map : {&fix_map->map, also_into}) {
+    if (!map) continue;
+    map->MoveTo(est.X_WR.translation().head<2>());
+    map->Update(points_L, est.X_WR * X_RL);
+  }
   return reg;
 }
 

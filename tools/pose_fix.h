@@ -27,11 +27,14 @@ struct FixMap {
 /// Registers a scan (sensor-frame returns; the sensor at X_RL on the rover) against `fix_map`
 /// and corrects `fix_into`'s estimate by an accepted fix, then fuses the scan at `est`, which
 /// is fix_into->estimate() (corrected in place) or, with fix_into null, a pose taken as given
-/// (no fix: the fixes are off, or navigation runs on the true pose). Returns the registration,
-/// or std::nullopt when none was tried or the map had no cell under the scan (the first scan).
+/// (no fix: the fixes are off, or navigation runs on the true pose); `also_into`, when given,
+/// takes the scan at the same corrected pose (a map that does not take part in the fixes).
+/// Returns the registration, or std::nullopt when none was tried or the map had no cell under
+/// the scan (the first scan).
 std::optional<perception::ScanRegistration> FixPoseAndFuse(
     FixMap* fix_map, const std::vector<Eigen::Vector3f>& points_L, const Eigen::Isometry3d& X_RL,
     const sim::PoseEstimate& est, sim::RoverSim* fix_into,
-    const perception::ScanRegistrationParams& params);
+    const perception::ScanRegistrationParams& params,
+    perception::ElevationMap* also_into = nullptr);
 
 }  // namespace rover::tools
