@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <limits>
 #include <numbers>
+#include <optional>
 
 #include "nav/demand.h"
 #include "nav/distance_transform.h"
@@ -270,14 +271,28 @@ AStarResult AStarPlanner::Plan(const GridMap& map, const std::string& layer,
   if (straddle && inputs.start_track_escape_m > 0.0) {
     StraddleParams bare = params.straddle;
     bare.margin_m = 0.0;
+    const std::vector<int>* exempt =
+        inputs.start_exempt_cells.empty() ? nullptr : &inputs.start_exempt_cells;
     ForCellsWithin(map, *start_cell, inputs.start_track_escape_m, [&](const Eigen::Vector2i& c) {
       std::uint8_t& mask = masks_[map.Index(c)];
+      std::optional<bool> clear_at_heading;  // the bare wheels at the rover's own heading
       for (int b = 0; b < kStraddleHeadings; ++b) {
         if (!(mask & (1u << b))) continue;
         const double heading = b * std::numbers::pi / kStraddleHeadings;
         const Eigen::Isometry2d X(Eigen::Translation2d(map.CenterOf(c)) *
                                   Eigen::Rotation2Dd(heading));
-        if (TracksClearAt(map, layer, bare, X)) mask &= static_cast<std::uint8_t>(~(1u << b));
+        bool clear = TracksClearAt(map, layer, bare, X, nullptr, nullptr, exempt);
+        if (!clear && inputs.start_heading_rad &&
+            std::abs(std::remainder(heading - *inputs.start_heading_rad, std::numbers::pi)) <=
+                std::numbers::pi / kStraddleHeadings + 1e-9) {
+          if (!clear_at_heading) {
+            const Eigen::Isometry2d Xh(Eigen::Translation2d(map.CenterOf(c)) *
+                                       Eigen::Rotation2Dd(*inputs.start_heading_rad));
+            clear_at_heading = TracksClearAt(map, layer, bare, Xh, nullptr, nullptr, exempt);
+          }
+          clear = *clear_at_heading;
+        }
+        if (clear) mask &= static_cast<std::uint8_t>(~(1u << b));
       }
     });
   }

@@ -17,6 +17,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -158,6 +159,21 @@ struct PlanInputs {
   /// the margin of a rock, where every neighbouring cell is blocked with it, can still drive
   /// out; the bits are re-tested at the exact bin headings (TracksClearAt). 0..5 m; 0 = off.
   double start_track_escape_m{0.0};
+  /// With start_track_escape_m: cells (ascending indices) that do not block the bare wheels
+  /// there: those the map shows under the rover's bare wheels where it stands (JudgeStart in
+  /// nav/motion_check.h), so that the planner lets a rover move off them, as the motion check
+  /// does; else every step out of the start meets them and the rover is walled in where it stands
+  /// (mixed multi seed 1, at 225 m: the A* expanded the start cell alone, with every recovery
+  /// used up).
+  std::vector<int> start_exempt_cells;
+  /// With start_track_escape_m: the rover's exact heading (rad), if known. There a heading bit is
+  /// also cleared when the bin lies within 22.5° of this heading or its reverse (so the grid
+  /// steps nearest the heading are among them) and the bare wheels are clear at this exact
+  /// heading: the rover can drive straight on or back from where it stands even where the bin's
+  /// own heading is not clear, and the motion check judges the drive at the real heading (mixed
+  /// multi seed 4: the A* expanded the start cell alone, at −38°, between bins, with the wheels
+  /// clear).
+  std::optional<double> start_heading_rad;
   /// Non-empty: the search starts from these instead of the start cell (a heading-aware start:
   /// the grid's 8 directions and its heading bins are too coarse to tell which way a rover
   /// hemmed in by rocks can set off). A seed counts only when the straight line from the start

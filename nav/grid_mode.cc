@@ -359,6 +359,10 @@ ModeOutput GridMode::PlanAndFollow(const ModeInput& in) {
     if (last_plan_.status == PlanStatus::kNoPath && params_.start_track_escape_m > 0.0 &&
         params_.astar.straddle.enabled()) {
       inputs.start_track_escape_m = params_.start_track_escape_m;
+      StraddleParams bare = params_.astar.straddle;
+      bare.margin_m = 0.0;
+      inputs.start_exempt_cells = TrackObstacleCells(*in.local_map, "cost", bare, in.X_WR);
+      inputs.start_heading_rad = Yaw(in.X_WR);
       last_plan_ = planner_.Plan(*in.local_map, "cost", p, in.waypoint_W, params_.astar, inputs);
     }
     out.plan_status = last_plan_.status;

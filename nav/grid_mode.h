@@ -87,8 +87,10 @@ struct GridModeParams {
   /// refused is followed tail first (Recover, "reverse") before backing away straight.
   bool reverse_along_path{true};
   /// When no path leaves the start, plan once more with the cells this close to it judged on
-  /// the bare wheels (PlanInputs::start_track_escape_m): a rover that stopped within the
-  /// planner's margin of a rock is otherwise walled in where it stands. 0..5 m; 0 = off.
+  /// the bare wheels (PlanInputs::start_track_escape_m), the cells the map shows under them
+  /// where the rover stands exempt and its own heading a heading it may set off along: a rover
+  /// that stopped within the planner's margin of a rock, on a mapped cell, or between the
+  /// planner's heading bins is otherwise walled in where it stands. 0..5 m; 0 = off.
   double start_track_escape_m{0.5};
   /// After the motion check refused the way a path sets off (the mode stopped to plan again
   /// where it stands), plan from the heading-aware starts (nav/start_seeds.h) and drive the

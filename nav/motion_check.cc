@@ -48,26 +48,16 @@ std::vector<Eigen::Isometry2d> ProjectCommand(const Eigen::Isometry2d& X_WR,
   return poses;
 }
 
-namespace {
-
-// The tracks the poses after X_WR are judged with: `tracks` when the start pose is clear with
-// `start_tracks`; the bare wheels (no margin) when only the margin meets something at the start
-// (the rover came within its clearance of a rock: it may move on, but no wheel onto it); when a
-// bare wheel meets cells already, the bare wheels with those cells exempt: the rover may move
-// off what the map shows under it, but no wheel onto any other cell. (Every motion was allowed
-// there before: on Gale, multi seed 4, a wheel standing at the edge of mapped rock 8047 made
-// the turn on the spot that swung the rear wheel into it.)
-struct Judged {
-  StraddleParams tracks;
-  std::vector<int> exempt;  // ascending cell indices
-};
-Judged JudgedTracks(const GridMap& map, const std::string& layer, const StraddleParams& tracks,
-                    const StraddleParams& start_tracks, const Eigen::Isometry2d& X_WR) {
+StartJudgement JudgeStart(const GridMap& map, const std::string& layer,
+                          const StraddleParams& tracks, const StraddleParams& start_tracks,
+                          const Eigen::Isometry2d& X_WR) {
   if (TracksClearAt(map, layer, start_tracks, X_WR)) return {tracks, {}};
   StraddleParams bare = tracks;
   bare.margin_m = 0.0;
   return {bare, TrackObstacleCells(map, layer, bare, X_WR)};
 }
+
+namespace {
 
 // CommandClear and PosesClear: the poses after X_WR tested with the judged tracks
 bool PosesClearFrom(const GridMap& map, const std::string& layer, const StraddleParams& tracks,
@@ -76,7 +66,7 @@ bool PosesClearFrom(const GridMap& map, const std::string& layer, const Straddle
                     const StraddleParams& start_tracks,
                     const std::vector<int>* more_exempt = nullptr) {
   if (!tracks.enabled()) return true;
-  Judged judged = JudgedTracks(map, layer, tracks, start_tracks, X_WR);
+  StartJudgement judged = JudgeStart(map, layer, tracks, start_tracks, X_WR);
   if (more_exempt && !more_exempt->empty()) {
     std::vector<int> both;
     std::set_union(judged.exempt.begin(), judged.exempt.end(), more_exempt->begin(),

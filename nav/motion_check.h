@@ -60,6 +60,21 @@ std::vector<Eigen::Isometry2d> ProjectCommand(const Eigen::Isometry2d& X_WR,
                                               const DriveCommand& cmd, double duration_s,
                                               const MotionCheckParams& params);
 
+/// What the motions out of X_WR are judged with: `tracks` when the start pose is clear with
+/// `start_tracks`; else the bare wheels (no margin), with the cells under them at X_WR exempt:
+/// a rover that came within its clearance of a rock may move on, one that the map shows with a
+/// wheel on a cell may move off it, and no wheel may move onto any other cell. (Every motion was
+/// allowed there once: on Gale, multi seed 4, a wheel standing at the edge of mapped rock 8047
+/// made the turn on the spot that swung the rear wheel into it.) The start seeds' legs and the
+/// planner's start escape judge by the same rule.
+struct StartJudgement {
+  StraddleParams tracks;
+  std::vector<int> exempt;  ///< ascending cell indices
+};
+StartJudgement JudgeStart(const GridMap& map, const std::string& layer,
+                          const StraddleParams& tracks, const StraddleParams& start_tracks,
+                          const Eigen::Isometry2d& X_WR);
+
 /// True when the wheel tracks are clear (TracksClearAt on `layer`, at the exact heading) at every
 /// pose ProjectCommand gives for `duration_s`. When the start pose's own tracks are blocked (the
 /// map shows something under a wheel that the rover stands beside or on), the cells under the

@@ -37,6 +37,10 @@ StartSeeds ComputeStartSeeds(const GridMap& map, const std::string& layer,
   const double rate = std::max(1e-3, yaw_rate_radps);
   const double within = params.leave_within_deg * std::numbers::pi / 180.0;
   const double check_step = std::max(1e-3, motion.dt_s);  // 0.1 m: the drives' check spacing
+  // the legs are judged as the drive along them will be (JudgeStart): a rover the map shows
+  // with a wheel on a cell may drive off it
+  const StartJudgement judged = JudgeStart(map, layer, tracks, tracks, X_WR);
+  const std::vector<int>* exempt = judged.exempt.empty() ? nullptr : &judged.exempt;
   // the legs of one heading, forward then backward; a leg ends at its first blocked pose
   const auto add_legs = [&](double heading, double turn) {
     const Eigen::Vector2d u(std::cos(heading), std::sin(heading));
@@ -49,7 +53,9 @@ StartSeeds ComputeStartSeeds(const GridMap& map, const std::string& layer,
       for (int k = 1; k <= n; ++k) {
         const double s = k * check_step;
         const Eigen::Vector2d p = p0 + sign * s * u;
-        if (!TracksClearAt(map, layer, tracks, MakePose2(p.x(), p.y(), heading))) break;
+        if (!TracksClearAt(map, layer, judged.tracks, MakePose2(p.x(), p.y(), heading), nullptr,
+                           nullptr, exempt))
+          break;
         if (s + 1e-9 < next_seed) continue;
         next_seed += params.distance_step_m;
         out.motions.push_back({heading, turn, sign * s, p});

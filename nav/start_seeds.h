@@ -59,7 +59,8 @@ struct StartMotion {
 /// The motions and, index for index, the A* seeds they give (PlanInputs::seeds). A turn is
 /// checked by CommandClear at `yaw_rate_radps` with `turn_tracks` (unobserved ground blocking,
 /// but under the rover's own footprint), the start pose with `tracks`; a leg by TracksClearAt
-/// with `tracks` every motion.dt_s × 1 m/s (0.1 m) along it. A turn costs
+/// every motion.dt_s × 1 m/s (0.1 m) along it, with the tracks and exempt cells JudgeStart gives
+/// for `tracks` at X_WR (a rover the map shows with a wheel on a cell may drive off it). A turn costs
 /// |turn_rad| × turn_cost_m_per_rad (the metres the mode drives in the time the turn takes).
 struct StartSeeds {
   std::vector<StartMotion> motions;

@@ -820,3 +820,88 @@ TEST_CASE("A* leaves a seed only in its directions and drops a seed behind a let
   inputs.seeds = {{{5.55, 5.05}, 0.0, 0xFF}, {{5.05, 6.05}, 0.0, 0x00}};
   CHECK(AStarPlanner().Plan(map, "cost", start, goal, p, inputs).status == PlanStatus::kNoPath);
 }
+
+namespace rover::nav {
+namespace {
+
+// a straddle-only cell (cost 90) at p
+void PutRock(GridMap* map, const Eigen::Vector2d& p) { map->at("cost", *map->CellOf(p)) = 90.0f; }
+
+TEST_CASE("The start escape lets a rover the map shows on two rails move off them, exempting no other cell") {
+  // the rover stands at (5.05, 5.05) heading east on two rails of straddle cells exactly under
+  // its bare wheel tracks (its own 3.3 m): every step out of the start, at every heading bin,
+  // meets a rail cell, so without the exemption the A* expands the start cell alone
+  GridMap map({0.0, 0.0}, 0.1, 120, 100);
+  map.AddLayer("cost", 0.0f);
+  const Eigen::Vector2d start(5.05, 5.05), goal(11.05, 5.05);
+  for (double x = 5.05 - 1.6; x <= 5.05 + 1.6 + 1e-9; x += 0.1)
+    for (const double y : {5.05 - 1.4, 5.05 + 1.4}) PutRock(&map, {x, y});
+  AStarParams p;
+  p.cost_model = CostModel::kBinary;
+  p.straddle = testing::RoverTracks();
+  PlanInputs inputs;
+  inputs.start_track_escape_m = 0.5;
+  AStarPlanner planner;
+  const AStarResult walled = planner.Plan(map, "cost", start, goal, p, inputs);
+  CHECK(walled.status == PlanStatus::kNoPath);
+  CHECK(walled.expansions == 1);
+  StraddleParams bare = p.straddle;
+  bare.margin_m = 0.0;
+  inputs.start_exempt_cells = TrackObstacleCells(map, "cost", bare, MakePose2(5.05, 5.05, 0.0));
+  REQUIRE(inputs.start_exempt_cells.size() == 2 * 33);
+  CHECK(planner.Plan(map, "cost", start, goal, p, inputs).status == PlanStatus::kFound);
+  // the exemption is the cells listed, no others: with the left rail's alone, the right rail
+  // still meets every step
+  std::vector<int> left;
+  for (const int i : inputs.start_exempt_cells)
+    if (map.CenterOf({i % map.size_x(), i / map.size_x()}).y() > 5.05) left.push_back(i);
+  REQUIRE(left.size() == 33);
+  inputs.start_exempt_cells = left;
+  const AStarResult half = planner.Plan(map, "cost", start, goal, p, inputs);
+  CHECK(half.status == PlanStatus::kNoPath);
+  CHECK(half.expansions == 1);
+}
+
+TEST_CASE("The start escape clears a heading bin near the rover's own heading only where clear") {
+  // a rock just off the front-left corner of a rover heading 10°: at the 0° bin the left track
+  // covers it, at the exact heading it lies beyond the track's front end
+  GridMap map({0.0, 0.0}, 0.1, 100, 100);
+  map.AddLayer("cost", 0.0f);
+  const Eigen::Vector2d start(5.05, 5.05);
+  const double yaw = 10.0 * std::numbers::pi / 180.0;
+  PutRock(&map, start + Eigen::Vector2d(1.6, 1.5));
+  StraddleParams bare = testing::RoverTracks();
+  bare.margin_m = 0.0;
+  REQUIRE(!TracksClearAt(map, "cost", bare, MakePose2(start.x(), start.y(), 0.0)));
+  REQUIRE(TracksClearAt(map, "cost", bare, MakePose2(start.x(), start.y(), yaw)));
+  AStarParams p;
+  p.cost_model = CostModel::kBinary;
+  p.straddle = testing::RoverTracks();
+  PlanInputs inputs;
+  inputs.start_track_escape_m = 0.5;
+  AStarPlanner planner;
+  const int s = map.Index(*map.CellOf(start));
+  planner.Plan(map, "cost", start, {9.05, 5.05}, p, inputs);
+  CHECK((planner.straddle_masks()[s] & 1u) != 0);  // bin 0 blocked at the start cell
+  inputs.start_heading_rad = yaw;
+  planner.Plan(map, "cost", start, {9.05, 5.05}, p, inputs);
+  CHECK((planner.straddle_masks()[s] & 1u) == 0);  // cleared: the exact heading is clear
+  // the same with the reverse heading (backing away)
+  inputs.start_heading_rad = yaw + std::numbers::pi;
+  planner.Plan(map, "cost", start, {9.05, 5.05}, p, inputs);
+  CHECK((planner.straddle_masks()[s] & 1u) == 0);
+  // a heading 40° off the bin clears nothing there
+  inputs.start_heading_rad = 40.0 * std::numbers::pi / 180.0;
+  planner.Plan(map, "cost", start, {9.05, 5.05}, p, inputs);
+  CHECK((planner.straddle_masks()[s] & 1u) != 0);
+  // nor does the rover's heading where its exact tracks meet a rock too (one under the left
+  // track's middle, which the 0° bin's track covers as well)
+  PutRock(&map, start + Eigen::Vector2d(-1.4 * std::sin(yaw), 1.4 * std::cos(yaw)));
+  REQUIRE(!TracksClearAt(map, "cost", bare, MakePose2(start.x(), start.y(), yaw)));
+  inputs.start_heading_rad = yaw;
+  planner.Plan(map, "cost", start, {9.05, 5.05}, p, inputs);
+  CHECK((planner.straddle_masks()[s] & 1u) != 0);
+}
+
+}  // namespace
+}  // namespace rover::nav

@@ -75,6 +75,47 @@ TEST_CASE("A rock on the right track ahead ends the straight leg before the fron
     }
 }
 
+TEST_CASE("A rover the map shows with a wheel on a rock gets legs off it, and none onto another") {
+  GridMap map = EmptyMap();
+  // a rock under the rear-left wheel (1.4 m left, 1.5 m behind the centre): every pose near the
+  // start meets it, so the legs are judged as the drive will be (JudgeStart): off it is clear
+  map.layer("cost")[map.Index(*map.CellOf({8.55, 11.45}))] = 95.0f;
+  const StraddleParams tracks = testing::RoverTracks();
+  const Eigen::Isometry2d X = MakePose2(10.05, 10.05, 0);
+  REQUIRE(!TracksClearAt(map, "cost", tracks, X));
+  const StartSeeds out = ComputeStartSeeds(map, "cost", tracks, tracks, X, 0.3, 1.0,
+                                           MotionCheckParams{}, StartSeedParams{});
+  double ahead = 0.0;
+  for (const StartMotion& m : out.motions)
+    if (m.turn_rad == 0.0 && m.distance_m > 0.0) ahead = std::max(ahead, m.distance_m);
+  CHECK(ahead == doctest::Approx(3.0));  // straight ahead, the full leg
+  // a second rock ahead of the front-right wheel ends that leg before it: only the cells under
+  // the wheels at the start are exempt
+  map.layer("cost")[map.Index(*map.CellOf({13.55, 8.65}))] = 95.0f;
+  const StartSeeds two = ComputeStartSeeds(map, "cost", tracks, tracks, X, 0.3, 1.0,
+                                           MotionCheckParams{}, StartSeedParams{});
+  double ahead2 = 0.0;
+  for (const StartMotion& m : two.motions)
+    if (m.turn_rad == 0.0 && m.distance_m > 0.0) ahead2 = std::max(ahead2, m.distance_m);
+  // the bare front wheel reaches 1.65 m ahead and the cell's half-width 0.05 m: clear while the
+  // centre stays behind 13.55 - 1.7 = 11.85, i.e. 1.8 m of leg: seeds at 0.5, 1.0 and 1.5 m
+  CHECK(ahead2 == doctest::Approx(1.5));
+  // every leg is clear at its exact heading with the bare wheels, the first rock exempt
+  StraddleParams bare = tracks;
+  bare.margin_m = 0.0;
+  const std::vector<int> exempt = TrackObstacleCells(map, "cost", bare, X);
+  REQUIRE(exempt.size() == 1u);
+  for (const StartMotion& m : two.motions)
+    for (double s = 0.1; s <= std::abs(m.distance_m) + 1e-9; s += 0.1) {
+      const Eigen::Vector2d p =
+          Eigen::Vector2d(10.05, 10.05) +
+          std::copysign(s, m.distance_m) *
+              Eigen::Vector2d(std::cos(m.heading_rad), std::sin(m.heading_rad));
+      CHECK(TracksClearAt(map, "cost", bare, MakePose2(p.x(), p.y(), m.heading_rad), nullptr,
+                          nullptr, &exempt));
+    }
+}
+
 TEST_CASE("Each seeded heading's turn is clear and each heading left out is refused both ways") {
   GridMap map = EmptyMap();
   // the rock behind and just left of the rover (as in the motion-check tests): a 90° turn to the
