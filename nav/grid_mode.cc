@@ -47,6 +47,9 @@ void GridModeParams::Validate() const {
   CheckRange("retreat_after_s", retreat_after_s, 0.1, 600.0);
   CheckRange("retreat_margin_m", retreat_margin_m, 0.0, 2.0);
   CheckRange("max_retreats_here", max_retreats_here, 1, 100);
+  CheckRange("trap_radius_m", trap_radius_m, 0.0, 10.0);
+  CheckRange("trap_retreat_m", trap_retreat_m, 1e-3, 30.0);
+  CheckRange("max_traps", max_traps, 1, 100);
 }
 
 GridModeParams SafeModeDefaults() {
@@ -78,6 +81,7 @@ GridModeParams ConservativeModeDefaults() {
   // map shows it: challenging conservative seeds 1-5 went 0/5 (three no-path stops at 21-24 m)
   // to 3/5 with no hazard; without the fixes the same setting struck rocks 3 times
   p.retreat_m = 4.0;
+  p.trap_radius_m = 1.5;
   return p;
 }
 
@@ -107,6 +111,7 @@ void GridMode::Reset() {
   AdoptPath({});
   retreat_place_W_.reset();
   retreats_here_ = 0;
+  traps_W_.clear();
 }
 
 GridMode::PathState GridMode::CheckOnMap(const GridMap& map, const Eigen::Vector2d& p_W) const {
@@ -196,14 +201,61 @@ ModeOutput GridMode::Step(const ModeInput& in) {
     stalled_since_s_.reset();
   } else if (!stalled_since_s_) {
     stalled_since_s_ = in.t_s;
-  } else if (in.t_s - *stalled_since_s_ >= params_.retreat_after_s - 1e-9 && StartRetreat(in)) {
+  } else if (in.t_s - *stalled_since_s_ >= params_.retreat_after_s - 1e-9 &&
+             (StartRetreat(in, params_.retreat_m) || AbandonTrap(in))) {
     if (const auto cmd = RetreatCommand(in)) return RetreatOutput(*cmd);
     EndRetreat();
   }
   return out;
 }
 
-bool GridMode::StartRetreat(const ModeInput& in) {
+bool GridMode::AbandonTrap(const ModeInput& in) {
+  if (params_.trap_radius_m <= 0.0 || params_.retreat_m <= 0.0 || !retreat_place_W_ ||
+      retreats_here_ < params_.max_retreats_here ||
+      static_cast<int>(traps_W_.size()) >= params_.max_traps)
+    return false;
+  const Eigen::Vector2d p = in.X_WR.translation();
+  if ((p - *retreat_place_W_).norm() > 2.0 * params_.retreat_m) return false;
+  // a new place after the long retreat: its budgets start afresh
+  retreat_place_W_.reset();
+  retreats_here_ = 0;
+  seeded_place_W_.reset();
+  seeded_here_ = 0;
+  backup_place_W_.reset();
+  backups_here_ = 0;
+  if (!StartRetreat(in, params_.trap_retreat_m)) return false;
+  traps_W_.push_back(p);
+  return true;
+}
+
+const GridMap& GridMode::AvoidingTraps(const GridMap& map, const Eigen::Vector2d& p_W,
+                                       GridMap* scratch) const {
+  const double r = params_.trap_radius_m;
+  bool any = false;
+  for (const Eigen::Vector2d& trap : traps_W_) {
+    if ((trap - p_W).norm() <= r + 0.5) continue;  // the rover is (nearly) there
+    const Eigen::Vector2d lo = map.origin_W(), hi = lo + map.resolution_m() *
+        Eigen::Vector2d(map.size_x(), map.size_y());
+    if (trap.x() < lo.x() - r || trap.y() < lo.y() - r || trap.x() > hi.x() + r ||
+        trap.y() > hi.y() + r)
+      continue;
+    if (!any) *scratch = map;
+    any = true;
+    auto& cost = scratch->layer("cost");
+    const int reach = static_cast<int>(std::ceil(r / map.resolution_m()));
+    const auto centre = map.CellOf(trap.cwiseMax(lo).cwiseMin(hi - Eigen::Vector2d::Constant(1e-6)));
+    if (!centre) continue;
+    for (int dy = -reach; dy <= reach; ++dy)
+      for (int dx = -reach; dx <= reach; ++dx) {
+        const Eigen::Vector2i c = *centre + Eigen::Vector2i(dx, dy);
+        if (!map.InBounds(c) || (map.CenterOf(c) - trap).norm() > r) continue;
+        cost[map.Index(c)] = static_cast<float>(params_.astar.lethal_cost);
+      }
+  }
+  return any ? *scratch : map;
+}
+
+bool GridMode::StartRetreat(const ModeInput& in, double length_m) {
   stalled_since_s_.reset();
   if (params_.retreat_m <= 0.0 || !in.trail_W || !in.local_map || !params_.check_motion ||
       !params_.astar.straddle.enabled() || Rolling(in))
@@ -215,8 +267,8 @@ bool GridMode::StartRetreat(const ModeInput& in) {
   }
   if (retreats_here_ >= params_.max_retreats_here) return false;
   // the trail from the rover's place back (its end is where the rover stood last tick)
-  Path2 back = WalkBack(*in.trail_W, params_.retreat_m);
-  if (back.size() < 2 || PathLength(back) < 0.5 * params_.retreat_m) return false;
+  Path2 back = WalkBack(*in.trail_W, length_m);
+  if (back.size() < 2 || PathLength(back) < 0.5 * length_m) return false;
   back.front() = p;
   // tail first when the way back lies behind the rover (it drove in forward, most often), nose
   // first when ahead; chosen once, so a rover standing across the trail does not dither
@@ -322,6 +374,9 @@ ModeOutput GridMode::PlanAndFollow(const ModeInput& in) {
 
   // plan on the local map; keep the current path if the attempt fails
   if (out.replan_reason != ReplanReason::kNone && in.local_map) {
+    // the places given up stay out of the plans (trap_radius_m)
+    GridMap trap_scratch;
+    const GridMap& plan_map = AvoidingTraps(*in.local_map, p, &trap_scratch);
     PlanInputs inputs;
     inputs.straddle_masks = &masks_;
     // set off only where the rover can turn to without sweeping a wheel over an obstacle
@@ -338,22 +393,22 @@ ModeOutput GridMode::PlanAndFollow(const ModeInput& in) {
     if (seed_next_plan_ && params_.check_motion && params_.astar.straddle.enabled() &&
         SeededPlanAllowed(p)) {
       seeds = ComputeStartSeeds(
-          *in.local_map, "cost", CheckTracks(), TurnTracks(), in.X_WR,
+          plan_map, "cost", CheckTracks(), TurnTracks(), in.X_WR,
           params_.pursuit.rotate_yaw_rate_radps,
           params_.speed_mps / std::max(1e-3, params_.pursuit.rotate_yaw_rate_radps),
           params_.motion_check, params_.start_seeds);
       if (!seeds.seeds.empty()) {
         PlanInputs seeded = inputs;
         seeded.seeds = seeds.seeds;
-        last_plan_ = planner_.Plan(*in.local_map, "cost", p, in.waypoint_W, params_.astar, seeded);
+        last_plan_ = planner_.Plan(plan_map, "cost", p, in.waypoint_W, params_.astar, seeded);
       }
     }
     seed_next_plan_ = false;
     if (last_plan_.status != PlanStatus::kFound)
-      last_plan_ = planner_.Plan(*in.local_map, "cost", p, in.waypoint_W, params_.astar, inputs);
+      last_plan_ = planner_.Plan(plan_map, "cost", p, in.waypoint_W, params_.astar, inputs);
     if (last_plan_.status == PlanStatus::kNoPath && inputs.start_blocked_directions != 0) {
       inputs.start_blocked_directions = 0;
-      last_plan_ = planner_.Plan(*in.local_map, "cost", p, in.waypoint_W, params_.astar, inputs);
+      last_plan_ = planner_.Plan(plan_map, "cost", p, in.waypoint_W, params_.astar, inputs);
     }
     // walled in by the planner's margin where the rover stands: set off on the bare wheels
     if (last_plan_.status == PlanStatus::kNoPath && params_.start_track_escape_m > 0.0 &&
@@ -363,7 +418,7 @@ ModeOutput GridMode::PlanAndFollow(const ModeInput& in) {
       bare.margin_m = 0.0;
       inputs.start_exempt_cells = TrackObstacleCells(*in.local_map, "cost", bare, in.X_WR);
       inputs.start_heading_rad = Yaw(in.X_WR);
-      last_plan_ = planner_.Plan(*in.local_map, "cost", p, in.waypoint_W, params_.astar, inputs);
+      last_plan_ = planner_.Plan(plan_map, "cost", p, in.waypoint_W, params_.astar, inputs);
     }
     out.plan_status = last_plan_.status;
     if (last_plan_.status == PlanStatus::kFound) {
@@ -371,7 +426,7 @@ ModeOutput GridMode::PlanAndFollow(const ModeInput& in) {
       const std::size_t keep = last_plan_.seed >= 0 ? 1 : 0;
       Path2 rest(last_plan_.path_W.begin() + keep, last_plan_.path_W.end());
       if (params_.smooth_path && rest.size() > 1)
-        rest = SmoothPathInFreeSpace(rest, *in.local_map, planner_.factors(), params_.smoothing,
+        rest = SmoothPathInFreeSpace(rest, plan_map, planner_.factors(), params_.smoothing,
                                      &planner_.straddle_masks(),
                                      params_.exact_track_checks ? &params_.astar.straddle : nullptr)
                    .path_W;

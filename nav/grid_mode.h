@@ -115,6 +115,17 @@ struct GridModeParams {
   /// Retreats that start within 2 × retreat_m of the first before the mode gives the place up
   /// (it then reports no plan of its own, as before), 1..100.
   int max_retreats_here{2};
+  /// A trap memory: when a place's retreats are used up and the mode is still walled in there
+  /// (every plan's first motion refused, the seeds and back-ups spent), it remembers the place,
+  /// retreats trap_retreat_m along the way it came, and plans from then on with the cells within
+  /// trap_radius_m of each remembered place lethal, so that the A* takes another gap (the
+  /// rock-cluster traps of mixed and Gale: a path found every tick, its first motion refused,
+  /// until the mission stopped). A place the rover stands in is not avoided. 0..10 m; 0 = off
+  /// (the safe mode's default: its no-plan escalates; the conservative mode avoids 1.5 m).
+  double trap_radius_m{0.0};
+  double trap_retreat_m{8.0};  ///< (0, 30] m
+  int max_traps{4};            ///< places remembered at most, 1..100
+
 
   template <class A>
   void Serialize(A* a) {
@@ -144,6 +155,9 @@ struct GridModeParams {
     a->Visit("retreat_after_s", &retreat_after_s);
     a->Visit("retreat_margin_m", &retreat_margin_m);
     a->Visit("max_retreats_here", &max_retreats_here);
+    a->Visit("trap_radius_m", &trap_radius_m);
+    a->Visit("trap_retreat_m", &trap_retreat_m);
+    a->Visit("max_traps", &max_traps);
   }
   void Validate() const;  ///< names nested fields ("astar.cost_weight")
 };
@@ -243,7 +257,13 @@ class GridMode final : public NavigationMode {
   ModeOutput PlanAndFollow(const ModeInput& in);
   /// Starts a retreat (retreat_m) if the mode has stood still with nothing to drive for
   /// retreat_after_s, the trail is long enough and the place has retreats left.
-  bool StartRetreat(const ModeInput& in);
+  bool StartRetreat(const ModeInput& in, double length_m);
+  /// The trap memory (trap_radius_m): remembers the place and starts the long retreat, when the
+  /// place's retreats are used up.
+  bool AbandonTrap(const ModeInput& in);
+  /// `map` with the cells within trap_radius_m of the remembered traps lethal (but a trap within
+  /// that of the rover), in `scratch`; `map` itself when none applies.
+  const GridMap& AvoidingTraps(const GridMap& map, const Eigen::Vector2d& p_W, GridMap* scratch) const;
   /// The retreat's command this tick: tail first along the trail (ReverseAlongPath) or, for a
   /// rover facing the way back, pure pursuit along it, either rolled out and checked. nullopt
   /// once the retreat's end is reached or no step is clear: the retreat is over.
@@ -290,6 +310,7 @@ class GridMode final : public NavigationMode {
   bool retreat_tail_first_{true};
   std::optional<Eigen::Vector2d> retreat_place_W_;
   int retreats_here_{0};
+  std::vector<Eigen::Vector2d> traps_W_;  ///< places given up (trap_radius_m)
 };
 
 }  // namespace rover::nav

@@ -418,7 +418,8 @@ TEST_CASE("Planning from the motions it can make, the rover turns, drives the le
 namespace {
 // the default rover drives east toward a waypoint ringed by rock that it sees only 4 m off:
 // it goes round the ring looking for a way in and stands walled out with no path
-Run DriveToRingedGoal(double retreat_m, int* on_rock, std::vector<Eigen::Vector2d>* poses) {
+Run DriveToRingedGoal(double retreat_m, int* on_rock, std::vector<Eigen::Vector2d>* poses,
+                      double trap_radius_m = 0.0) {
   World w(160, 0.25);
   w.range_m = 4.0;
   for (int iy = 0; iy < w.truth.size_y(); ++iy)
@@ -433,6 +434,8 @@ Run DriveToRingedGoal(double retreat_m, int* on_rock, std::vector<Eigen::Vector2
   p.safe.retreat_after_s = 3.0;
   p.safe.max_retreats_here = 2;
   p.safe.retreat_margin_m = 0.0;  // its path round the ring keeps only the planner margin
+  p.safe.trap_radius_m = trap_radius_m;
+  p.safe.max_traps = 1;
   StraddleParams bare = p.safe.astar.straddle;
   bare.margin_m = 0.0;
   Navigator nav(p);
@@ -483,4 +486,38 @@ TEST_CASE("Walled out where it stands, the rover retraces the way it came, twice
   double off_m = 1e9;
   for (std::size_t i = 0; i < k; ++i) off_m = std::min(off_m, (poses[i] - run.final_W).norm());
   CHECK(off_m < 0.3);
+}
+
+TEST_CASE("Walled out after its retreats, the rover remembers the place, backs 8 m, keeps off it") {
+  int on_rock = 0, on_rock_plain = 0;
+  std::vector<Eigen::Vector2d> poses, poses_plain;
+  const Run run = DriveToRingedGoal(4.0, &on_rock, &poses, 1.5);
+  const Run plain = DriveToRingedGoal(4.0, &on_rock_plain, &poses_plain);
+  CHECK(on_rock == 0);
+  CHECK(run.stopped);
+  REQUIRE(poses.size() == run.fallbacks.size());
+  // the retreats: start tick and length of each
+  std::vector<std::pair<std::size_t, double>> retreats;
+  for (std::size_t i = 1; i + 1 < run.fallbacks.size(); ++i) {
+    if (run.fallbacks[i] != "retreat") continue;
+    if (run.fallbacks[i - 1] != "retreat") retreats.push_back({i, 0.0});
+    retreats.back().second += (poses[i + 1] - poses[i]).norm();
+  }
+  MESSAGE(retreats.size() << " retreats; the third " << (retreats.size() > 2 ? retreats[2].second : 0.0)
+                          << " m from (" << (retreats.size() > 2 ? poses[retreats[2].first] : Eigen::Vector2d(0, 0)).transpose() << ")");
+  // as without the memory up to the second retreat's end; then the long one, from where the
+  // plain run gave up
+  REQUIRE(retreats.size() >= 3);
+  CHECK(retreats[0].second < 4.0);
+  CHECK(retreats[1].second < 4.0);
+  CHECK(retreats[2].second == doctest::Approx(8.0 - 0.3).epsilon(0.05));
+  const Eigen::Vector2d trap = poses[retreats[2].first];
+  CHECK((trap - plain.final_W).norm() < 0.05);
+  // from the long retreat's end on, the rover keeps out of the remembered place
+  std::size_t end = retreats[2].first;
+  while (end < run.fallbacks.size() && run.fallbacks[end] == "retreat") ++end;
+  double nearest = 1e9;
+  for (std::size_t i = end; i < poses.size(); ++i) nearest = std::min(nearest, (poses[i] - trap).norm());
+  MESSAGE("nearest to the remembered place after the long retreat: " << nearest << " m");
+  CHECK(nearest > 1.5);
 }
