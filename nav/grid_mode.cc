@@ -85,6 +85,14 @@ GridModeParams ConservativeModeDefaults() {
   return p;
 }
 
+GridModeParams WithOwnRecoveries(GridModeParams p) {
+  const GridModeParams conservative = ConservativeModeDefaults();
+  if (p.seeded_start == SeededStart::kOff) p.seeded_start = SeededStart::kAfterRefusal;
+  if (p.retreat_m <= 0.0) p.retreat_m = conservative.retreat_m;
+  if (p.trap_radius_m <= 0.0) p.trap_radius_m = conservative.trap_radius_m;
+  return p;
+}
+
 GridMode::GridMode(Mode mode, const GridModeParams& params) : mode_(mode), params_(params) {
   ROVER_DEMAND(mode == Mode::kSafe || mode == Mode::kConservative);
   params_.Validate();

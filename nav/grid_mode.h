@@ -175,6 +175,13 @@ GridModeParams SafeModeDefaults();
 /// times against 17: an 8-connected path on a fine grid turns at every other cell, and its
 /// wheel tracks are judged at headings the rover never holds).
 GridModeParams ConservativeModeDefaults();
+/// `p` with the recoveries a walled-in mode that cannot hand over needs (a single-mode run):
+/// seeded starts after a refusal, 4 m retreats and the trap memory, as the conservative mode
+/// has them (fields already set are kept). The safe mode leaves them off where it can escalate:
+/// with them, mixed and Gale multi seeds 1–10 gave one rock strike and one arrival 3.03 m off
+/// the goal against none; alone, on rocky and challenging seeds 1–5, they take it from 2/5 and
+/// 1/5 to 5/5 and 5/5, no hazard.
+GridModeParams WithOwnRecoveries(GridModeParams p);
 
 class GridMode final : public NavigationMode {
  public:

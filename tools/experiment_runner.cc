@@ -239,6 +239,8 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
   if (fixed_mode) {
     cfg.nav.manager.initial_mode = *fixed_mode;
     cfg.nav.manager.allow_escalation = false;
+    // a safe mode alone has no safer mode to hand a walled-in place to: it recovers itself
+    if (*fixed_mode == nav::Mode::kSafe) cfg.nav.safe = nav::WithOwnRecoveries(cfg.nav.safe);
   }
   if (!req.config_path.empty()) {
     cfg = nav::io::LoadJsonFile<RunConfig>(req.config_path, cfg);

@@ -521,3 +521,27 @@ TEST_CASE("Walled out after its retreats, the rover remembers the place, backs 8
   MESSAGE("nearest to the remembered place after the long retreat: " << nearest << " m");
   CHECK(nearest > 1.5);
 }
+
+TEST_CASE("A safe mode that cannot hand over takes the conservative mode's recoveries") {
+  const GridModeParams safe = SafeModeDefaults();
+  CHECK(safe.seeded_start == SeededStart::kOff);
+  CHECK(safe.retreat_m == 0.0);
+  CHECK(safe.trap_radius_m == 0.0);
+  const GridModeParams alone = WithOwnRecoveries(safe);
+  const GridModeParams conservative = ConservativeModeDefaults();
+  CHECK(alone.seeded_start == SeededStart::kAfterRefusal);
+  CHECK(alone.retreat_m == conservative.retreat_m);
+  CHECK(alone.trap_radius_m == conservative.trap_radius_m);
+  CHECK(alone.speed_mps == safe.speed_mps);  // the rest is the safe mode's own
+  CHECK(alone.astar.cost_model == safe.astar.cost_model);
+  // what is set already stays
+  GridModeParams set = safe;
+  set.seeded_start = SeededStart::kAlways;
+  set.retreat_m = 2.0;
+  set.trap_radius_m = 0.5;
+  const GridModeParams kept = WithOwnRecoveries(set);
+  CHECK(kept.seeded_start == SeededStart::kAlways);
+  CHECK(kept.retreat_m == 2.0);
+  CHECK(kept.trap_radius_m == 0.5);
+  CHECK_NOTHROW(alone.Validate());
+}

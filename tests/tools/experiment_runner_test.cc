@@ -128,6 +128,11 @@ TEST_CASE("--save-plans writes what the planner saw at each replan, named in the
   CHECK(images == replans);
   const auto config = nlohmann::json::parse(std::ifstream(dir / "run" / "config.json"));
   CHECK(config["pose"] == "truth");
+  // a safe mode alone (it cannot escalate) recovers on its own: the resolved configuration says so
+  CHECK(config["nav"]["manager"]["allow_escalation"] == false);
+  CHECK(config["nav"]["safe"]["seeded_start"] == "after_refusal");
+  CHECK(config["nav"]["safe"]["retreat_m"].get<double>() > 0.0);
+  CHECK(config["nav"]["safe"]["trap_radius_m"].get<double>() > 0.0);
   fs::remove_all(dir);
 }
 
