@@ -224,14 +224,20 @@ bool GridMode::AbandonTrap(const ModeInput& in) {
     return false;
   const Eigen::Vector2d p = in.X_WR.translation();
   if ((p - *retreat_place_W_).norm() > 2.0 * params_.retreat_m) return false;
-  // a new place after the long retreat: its budgets start afresh
+  // the long retreat counts at a place of its own; refused, the place keeps its spent budget
+  const std::optional<Eigen::Vector2d> place = retreat_place_W_;
+  const int retreats = retreats_here_;
   retreat_place_W_.reset();
-  retreats_here_ = 0;
+  if (!StartRetreat(in, params_.trap_retreat_m)) {
+    retreat_place_W_ = place;
+    retreats_here_ = retreats;
+    return false;
+  }
+  // where it ends, the seeds and back-ups start afresh too
   seeded_place_W_.reset();
   seeded_here_ = 0;
   backup_place_W_.reset();
   backups_here_ = 0;
-  if (!StartRetreat(in, params_.trap_retreat_m)) return false;
   traps_W_.push_back(p);
   return true;
 }
@@ -239,26 +245,20 @@ bool GridMode::AbandonTrap(const ModeInput& in) {
 const GridMap& GridMode::AvoidingTraps(const GridMap& map, const Eigen::Vector2d& p_W,
                                        GridMap* scratch) const {
   const double r = params_.trap_radius_m;
+  const Eigen::Vector2i last(map.size_x() - 1, map.size_y() - 1);
   bool any = false;
   for (const Eigen::Vector2d& trap : traps_W_) {
     if ((trap - p_W).norm() <= r + 0.5) continue;  // the rover is (nearly) there
-    const Eigen::Vector2d lo = map.origin_W(), hi = lo + map.resolution_m() *
-        Eigen::Vector2d(map.size_x(), map.size_y());
-    if (trap.x() < lo.x() - r || trap.y() < lo.y() - r || trap.x() > hi.x() + r ||
-        trap.y() > hi.y() + r)
-      continue;
+    const Eigen::Vector2i lo = map.UnboundedCellOf(trap - Eigen::Vector2d::Constant(r)).cwiseMax(0);
+    const Eigen::Vector2i hi = map.UnboundedCellOf(trap + Eigen::Vector2d::Constant(r)).cwiseMin(last);
+    if ((lo.array() > hi.array()).any()) continue;  // off this window
     if (!any) *scratch = map;
     any = true;
     auto& cost = scratch->layer("cost");
-    const int reach = static_cast<int>(std::ceil(r / map.resolution_m()));
-    const auto centre = map.CellOf(trap.cwiseMax(lo).cwiseMin(hi - Eigen::Vector2d::Constant(1e-6)));
-    if (!centre) continue;
-    for (int dy = -reach; dy <= reach; ++dy)
-      for (int dx = -reach; dx <= reach; ++dx) {
-        const Eigen::Vector2i c = *centre + Eigen::Vector2i(dx, dy);
-        if (!map.InBounds(c) || (map.CenterOf(c) - trap).norm() > r) continue;
-        cost[map.Index(c)] = static_cast<float>(params_.astar.lethal_cost);
-      }
+    for (int y = lo.y(); y <= hi.y(); ++y)
+      for (int x = lo.x(); x <= hi.x(); ++x)
+        if ((map.CenterOf({x, y}) - trap).norm() <= r)
+          cost[map.Index({x, y})] = static_cast<float>(params_.astar.lethal_cost);
   }
   return any ? *scratch : map;
 }

@@ -126,7 +126,6 @@ struct GridModeParams {
   double trap_retreat_m{8.0};  ///< (0, 30] m
   int max_traps{4};            ///< places remembered at most, 1..100
 
-
   template <class A>
   void Serialize(A* a) {
     a->Visit("speed_mps", &speed_mps);
@@ -268,8 +267,8 @@ class GridMode final : public NavigationMode {
   /// The trap memory (trap_radius_m): remembers the place and starts the long retreat, when the
   /// place's retreats are used up.
   bool AbandonTrap(const ModeInput& in);
-  /// `map` with the cells within trap_radius_m of the remembered traps lethal (but a trap within
-  /// that of the rover), in `scratch`; `map` itself when none applies.
+  /// `map` with the cells within trap_radius_m of the remembered traps lethal (not a trap within
+  /// trap_radius_m + 0.5 m of the rover), in `scratch`; `map` itself when none applies.
   const GridMap& AvoidingTraps(const GridMap& map, const Eigen::Vector2d& p_W, GridMap* scratch) const;
   /// The retreat's command this tick: tail first along the trail (ReverseAlongPath) or, for a
   /// rover facing the way back, pure pursuit along it, either rolled out and checked. nullopt

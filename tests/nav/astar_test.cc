@@ -827,6 +827,19 @@ namespace {
 // a straddle-only cell (cost 90) at p
 void PutRock(GridMap* map, const Eigen::Vector2d& p) { map->at("cost", *map->CellOf(p)) = 90.0f; }
 
+// binary A* for the default rover's straddling tracks, and inputs with the 0.5 m start escape
+AStarParams StraddlingParams() {
+  AStarParams p;
+  p.cost_model = CostModel::kBinary;
+  p.straddle = testing::RoverTracks();
+  return p;
+}
+PlanInputs EscapeInputs() {
+  PlanInputs inputs;
+  inputs.start_track_escape_m = 0.5;
+  return inputs;
+}
+
 TEST_CASE("The start escape lets a rover the map shows on two rails move off them, exempting no other cell") {
   // the rover stands at (5.05, 5.05) heading east on two rails of straddle cells exactly under
   // its bare wheel tracks (its own 3.3 m): every step out of the start, at every heading bin,
@@ -836,11 +849,8 @@ TEST_CASE("The start escape lets a rover the map shows on two rails move off the
   const Eigen::Vector2d start(5.05, 5.05), goal(11.05, 5.05);
   for (double x = 5.05 - 1.6; x <= 5.05 + 1.6 + 1e-9; x += 0.1)
     for (const double y : {5.05 - 1.4, 5.05 + 1.4}) PutRock(&map, {x, y});
-  AStarParams p;
-  p.cost_model = CostModel::kBinary;
-  p.straddle = testing::RoverTracks();
-  PlanInputs inputs;
-  inputs.start_track_escape_m = 0.5;
+  const AStarParams p = StraddlingParams();
+  PlanInputs inputs = EscapeInputs();
   AStarPlanner planner;
   const AStarResult walled = planner.Plan(map, "cost", start, goal, p, inputs);
   CHECK(walled.status == PlanStatus::kNoPath);
@@ -874,11 +884,8 @@ TEST_CASE("The start escape clears a heading bin near the rover's own heading on
   bare.margin_m = 0.0;
   REQUIRE(!TracksClearAt(map, "cost", bare, MakePose2(start.x(), start.y(), 0.0)));
   REQUIRE(TracksClearAt(map, "cost", bare, MakePose2(start.x(), start.y(), yaw)));
-  AStarParams p;
-  p.cost_model = CostModel::kBinary;
-  p.straddle = testing::RoverTracks();
-  PlanInputs inputs;
-  inputs.start_track_escape_m = 0.5;
+  const AStarParams p = StraddlingParams();
+  PlanInputs inputs = EscapeInputs();
   AStarPlanner planner;
   const int s = map.Index(*map.CellOf(start));
   planner.Plan(map, "cost", start, {9.05, 5.05}, p, inputs);
