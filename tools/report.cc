@@ -261,6 +261,30 @@ std::array<std::pair<double, int>, 3> ModeStints(const Trajectory& tr) {
   return stints;
 }
 
+// time on ground of each true class: each row's interval to the next counts for its class
+std::array<double, 3> TimeOnClass(const Trajectory& tr) {
+  std::array<double, 3> t{0.0, 0.0, 0.0};
+  for (std::size_t i = 0; i + 1 < tr.t_s.size(); ++i) {
+    const int c = i < tr.true_class.size() ? tr.true_class[i] : -1;
+    if (c >= 0 && c < 3) t[static_cast<std::size_t>(c)] += tr.t_s[i + 1] - tr.t_s[i];
+  }
+  return t;
+}
+
+// the mean over the runs with a trajectory; NaN when none has one
+std::array<double, 3> MeanTimeOnClass(const std::vector<const RunRecord*>& runs) {
+  std::array<double, 3> sum{0.0, 0.0, 0.0};
+  int n = 0;
+  for (const RunRecord* r : runs) {
+    if (r->trajectory.t_s.size() < 2) continue;
+    const auto t = TimeOnClass(r->trajectory);
+    for (std::size_t c = 0; c < 3; ++c) sum[c] += t[c];
+    ++n;
+  }
+  for (double& v : sum) v = n > 0 ? v / n : kNaN;
+  return sum;
+}
+
 Report BuildReport(std::vector<RunRecord> runs) {
   Report report;
   report.runs = std::move(runs);
@@ -333,6 +357,8 @@ Report BuildReport(std::vector<RunRecord> runs) {
     }
     row.success_rate = static_cast<double>(s) / row.runs;
     row.baseline_success_rate = static_cast<double>(bs) / row.baseline_runs;
+    row.time_on_class_s = MeanTimeOnClass(g);
+    row.baseline_time_on_class_s = MeanTimeOnClass(b);
     report.table3.push_back(row);
   }
 
@@ -401,7 +427,9 @@ std::string Table3Csv(const Report& report) {
   std::ostringstream o;
   o << "scene,group,runs,mode,time_s,distance_m,energy_wh,baseline_time_s,baseline_distance_m,"
        "baseline_energy_wh,time_ratio,distance_ratio,energy_ratio,success_rate,"
-       "baseline_success_rate,hazards,baseline_hazards\n";
+       "baseline_success_rate,hazards,baseline_hazards,time_on_flat_s,time_on_rocky_s,"
+       "time_on_challenging_s,baseline_time_on_flat_s,baseline_time_on_rocky_s,"
+       "baseline_time_on_challenging_s\n";
   for (const auto& r : report.table3) {
     const std::array<std::pair<const char*, std::pair<const ModeSplit*, const ModeSplit*>>, 4>
         parts = {{{"efficient", {&r.multi.efficient, &r.baseline.efficient}},
@@ -416,7 +444,10 @@ std::string Table3Csv(const Report& report) {
         << Csv(b.distance_m) << "," << Csv(b.energy_wh) << "," << Csv(Ratio(a.time_s, b.time_s))
         << "," << Csv(Ratio(a.distance_m, b.distance_m)) << ","
         << Csv(Ratio(a.energy_wh, b.energy_wh)) << "," << Csv(r.success_rate) << ","
-        << Csv(r.baseline_success_rate) << "," << r.hazards << "," << r.baseline_hazards << "\n";
+        << Csv(r.baseline_success_rate) << "," << r.hazards << "," << r.baseline_hazards;
+      for (const double t : r.time_on_class_s) o << "," << Csv(t);
+      for (const double t : r.baseline_time_on_class_s) o << "," << Csv(t);
+      o << "\n";
     }
   }
   return o.str();
@@ -484,7 +515,14 @@ std::string ReportMarkdown(const Report& report, const std::vector<std::string>&
     o << "\nmulti / conservative: time " << Md(r.time_ratio, 3) << ", distance "
       << Md(r.distance_ratio, 3) << ", energy " << Md(r.energy_ratio, 3) << "; success "
       << Pct(r.success_rate) << " vs " << Pct(r.baseline_success_rate) << "; hazards " << r.hazards
-      << " vs " << r.baseline_hazards << ".\n\n";
+      << " vs " << r.baseline_hazards << ".\n\n"
+      << "Time on ground of each true class (the ground under the rover, any mode):\n\n"
+      << "| ground | time (s) | baseline time (s) | ratio |\n|---|---:|---:|---:|\n";
+    for (std::size_t c = 0; c < 3; ++c)
+      o << "| " << kClassNames[c] << " | " << Md(r.time_on_class_s[c], 1) << " | "
+        << Md(r.baseline_time_on_class_s[c], 1) << " | "
+        << Md(Ratio(r.time_on_class_s[c], r.baseline_time_on_class_s[c]), 3) << " |\n";
+    o << "\n";
   }
   if (report.table3.empty()) o << "(no scene has both multi-mode and conservative runs)\n\n";
 

@@ -79,6 +79,11 @@ struct Table3Row {
   double baseline_success_rate{0.0};
   int hazards{0};  ///< summed over the multi runs
   int baseline_hazards{0};
+  /// Mean time per run on ground of each true class (flat, rocky, challenging: trajectory.csv's
+  /// true_class, the ground under the rover), whatever the mode: where the multi-mode gains.
+  /// Means over the runs with a trajectory.csv; NaN when none has one.
+  std::array<double, 3> time_on_class_s{0.0, 0.0, 0.0};
+  std::array<double, 3> baseline_time_on_class_s{0.0, 0.0, 0.0};
 };
 
 /// Mode-switch metrics per scene and group (means over runs unless noted).

@@ -231,6 +231,12 @@ TEST_CASE("Table III compares multi-mode with the conservative baseline per mode
   CHECK(t.energy_ratio == doctest::Approx(42.0 / 82.0).epsilon(1e-12));
   CHECK(t.success_rate == doctest::Approx(1.0));
   CHECK(t.hazards == 0);
+  // time on each true ground class, from seed 1's trajectory (the only multi run with one):
+  // flat rows 0-1, 1-2 and 4-5, rocky 2-3 and 3-4, challenging 5-6; the baseline has none
+  CHECK(t.time_on_class_s[0] == doctest::Approx(3.0));
+  CHECK(t.time_on_class_s[1] == doctest::Approx(2.0));
+  CHECK(t.time_on_class_s[2] == doctest::Approx(1.0));
+  CHECK(std::isnan(t.baseline_time_on_class_s[0]));
 }
 
 TEST_CASE("Mode-switch metrics: switches, dwell, stints, exposure and pooled accuracy") {
@@ -308,7 +314,7 @@ TEST_CASE("WriteReport writes Markdown, CSV and PNG plots") {
   CHECK(t2.find("flat,conservative,2,1,0.5,400,25,29,2,1,1\n") != std::string::npos);
   const std::string t3 = ReadText(out / "table3.csv");
   CHECK(
-      t3.find("mixed,multi-image,2,total,320,102,42,620,100,82,0.516129,1.02,0.512195,1,1,0,0\n") !=
+      t3.find("mixed,multi-image,2,total,320,102,42,620,100,82,0.516129,1.02,0.512195,1,1,0,0,3,2,1,,,\n") !=
       std::string::npos);
   const std::string md = ReadText(out / "report.md");
   CHECK(md.find("## Table II") != std::string::npos);
