@@ -427,9 +427,10 @@ std::string Table3Csv(const Report& report) {
   std::ostringstream o;
   o << "scene,group,runs,mode,time_s,distance_m,energy_wh,baseline_time_s,baseline_distance_m,"
        "baseline_energy_wh,time_ratio,distance_ratio,energy_ratio,success_rate,"
-       "baseline_success_rate,hazards,baseline_hazards,time_on_flat_s,time_on_rocky_s,"
-       "time_on_challenging_s,baseline_time_on_flat_s,baseline_time_on_rocky_s,"
-       "baseline_time_on_challenging_s\n";
+       "baseline_success_rate,hazards,baseline_hazards";
+  for (const char* who : {"", "baseline_"})
+    for (const char* c : kClassNames) o << "," << who << "time_on_" << c << "_s";
+  o << "\n";
   for (const auto& r : report.table3) {
     const std::array<std::pair<const char*, std::pair<const ModeSplit*, const ModeSplit*>>, 4>
         parts = {{{"efficient", {&r.multi.efficient, &r.baseline.efficient}},

@@ -313,9 +313,11 @@ TEST_CASE("WriteReport writes Markdown, CSV and PNG plots") {
   CHECK(t2.find("flat,efficient,2,2,1,110,12,51,1,1,0.275\n") != std::string::npos);
   CHECK(t2.find("flat,conservative,2,1,0.5,400,25,29,2,1,1\n") != std::string::npos);
   const std::string t3 = ReadText(out / "table3.csv");
-  CHECK(
-      t3.find("mixed,multi-image,2,total,320,102,42,620,100,82,0.516129,1.02,0.512195,1,1,0,0,3,2,1,,,\n") !=
-      std::string::npos);
+  CHECK(t3.find("baseline_hazards,time_on_flat_s,time_on_rocky_s,time_on_challenging_s,"
+                "baseline_time_on_flat_s,baseline_time_on_rocky_s,"
+                "baseline_time_on_challenging_s\n") != std::string::npos);
+  CHECK(t3.find("mixed,multi-image,2,total,320,102,42,620,100,82,0.516129,1.02,0.512195,1,1,0,0,3,"
+                "2,1,,,\n") != std::string::npos);
   const std::string md = ReadText(out / "report.md");
   CHECK(md.find("## Table II") != std::string::npos);
   CHECK(md.find("| flat | efficient | 2 | 100 % | 110.0 | 12.00 | 51.0 | 1 (1) | 0.275 |") !=
