@@ -31,6 +31,7 @@
 #include "tools/commands.h"
 #include "tools/image_io.h"
 #include "tools/scene_loader.h"
+#include "tools/training_scenes.h"
 
 namespace rover::tools {
 
@@ -44,7 +45,9 @@ constexpr const char* kUsage =
     "       rover classifier eval [--spec FILE] [--model DIR] [--no-presets] [--cache DIR] --out "
     "DIR\n\n"
     "train: generates scenes from the spec's per-class parameter ranges (seeds disjoint from the\n"
-    "  presets), renders the navigation camera at several poses in each, labels every image with\n"
+    "  presets), and transition scenes (one group's ground up to a boundary, another's beyond it,\n"
+    "  viewed from before it, as on a route from one zone into the next), renders the navigation "
+    "camera at several poses in each, labels every image with\n"
     "  the oracle (class raster, rock cover and slope over the camera's footprint), extracts the\n"
     "  image features and trains the forests; writes the model directory (default\n"
     "  assets/models/<spec name>). Every validation_every-th training scene is first held out:\n"
@@ -55,7 +58,7 @@ constexpr const char* kUsage =
     "  accuracy per scene group; writes eval.json, confusion.csv, samples.csv and report.md.\n\n"
     "options:\n"
     "  --spec FILE    training spec (default assets/classifier/default.json)\n"
-    "  --model DIR    model to evaluate (default assets/models/rtrees-v3)\n"
+    "  --model DIR    model to evaluate (default assets/models/rtrees-v4)\n"
     "  --no-presets   eval: skip the Table I presets\n"
     "  --out DIR      output directory (replaced atomically)\n"
     "  --validate-only  train: stop after the validation score (model selection), write nothing\n"
@@ -63,162 +66,8 @@ constexpr const char* kUsage =
     "                 them (keyed by the scene, poses, camera and oracle; delete it when the\n"
     "                 renderer changes)\n\n"
     "examples:\n"
-    "  rover classifier train --out assets/models/rtrees-v3\n"
+    "  rover classifier train --out assets/models/rtrees-v4\n"
     "  rover classifier eval --out results/classifier-eval\n";
-
-using Range = std::array<double, 2>;
-
-/// Parameter ranges of one kind of training scene.
-struct GroupSpec {
-  std::string name;
-  sim::GroundClass ground_class{sim::GroundClass::kFlat};
-  double weight{1.0};  ///< share of the scenes, relative to the other groups
-  Range octaves{3, 3};
-  Range lacunarity{1.0, 1.0};
-  Range persistence{0.5, 0.5};
-  Range base_frequency_per_m{1.0 / 35.0, 1.0 / 35.0};
-  Range height_variation_m{0.2, 0.2};
-  Range rock_coverage{0.0, 0.0};
-  Range rock_max_diameter_m{2.0, 2.0};  ///< largest rock footprint (the flat presets use 0.35 m)
-  Range crater_count{0, 0};
-  Range pit_count{0, 0};
-  Range crack_count{0, 0};
-
-  template <class A>
-  void Serialize(A* a) {
-    a->Visit("name", &name);
-    a->Visit("ground_class", &ground_class);
-    a->Visit("weight", &weight);
-    a->Visit("octaves", &octaves);
-    a->Visit("lacunarity", &lacunarity);
-    a->Visit("persistence", &persistence);
-    a->Visit("base_frequency_per_m", &base_frequency_per_m);
-    a->Visit("height_variation_m", &height_variation_m);
-    a->Visit("rock_coverage", &rock_coverage);
-    a->Visit("rock_max_diameter_m", &rock_max_diameter_m);
-    a->Visit("crater_count", &crater_count);
-    a->Visit("pit_count", &pit_count);
-    a->Visit("crack_count", &crack_count);
-  }
-  void Validate() const {
-    nav::CheckThat(!name.empty(), "name", "must not be empty");
-    nav::CheckRange("weight", weight, 0.0, 1000.0);
-    for (const auto& [field, r] : {std::pair<const char*, const Range*>{"octaves", &octaves},
-                                   {"lacunarity", &lacunarity},
-                                   {"persistence", &persistence},
-                                   {"base_frequency_per_m", &base_frequency_per_m},
-                                   {"height_variation_m", &height_variation_m},
-                                   {"rock_coverage", &rock_coverage},
-                                   {"rock_max_diameter_m", &rock_max_diameter_m},
-                                   {"crater_count", &crater_count},
-                                   {"pit_count", &pit_count},
-                                   {"crack_count", &crack_count}})
-      nav::CheckThat((*r)[0] <= (*r)[1], field, "range [lo, hi] needs lo <= hi");
-    nav::CheckRange("rock_max_diameter_m", rock_max_diameter_m[0], 0.2, 10.0);
-  }
-};
-
-struct TrainingSpec {
-  std::string name{"rtrees-v1"};
-  std::uint64_t train_seed{500000};  ///< scene k of training has seed train_seed + k
-  std::uint64_t eval_seed{900000};   ///< scene k of evaluation has seed eval_seed + k
-  int train_scenes{60};
-  int eval_scenes{24};
-  int poses_per_scene{8};
-  double scene_size_m{60.0};
-  double resolution_m{0.1};
-  double pose_margin_m{10.0};    ///< poses at least this far from the scene border
-  double pitch_jitter_deg{0.0};  ///< camera pitch drawn uniformly in ±this about the mount's
-  double height_jitter_m{0.0};   ///< camera height drawn uniformly in ±this about the mount's
-  int validation_every{5};       ///< training scenes k with k % this == this − 1 validate; 0 none
-  std::vector<GroupSpec> groups;
-  perception::ImageTrainParams forest;
-  perception::OracleParams oracle;
-
-  template <class A>
-  void Serialize(A* a) {
-    a->Visit("name", &name);
-    a->Visit("train_seed", &train_seed);
-    a->Visit("eval_seed", &eval_seed);
-    a->Visit("train_scenes", &train_scenes);
-    a->Visit("eval_scenes", &eval_scenes);
-    a->Visit("poses_per_scene", &poses_per_scene);
-    a->Visit("scene_size_m", &scene_size_m);
-    a->Visit("resolution_m", &resolution_m);
-    a->Visit("pose_margin_m", &pose_margin_m);
-    a->Visit("pitch_jitter_deg", &pitch_jitter_deg);
-    a->Visit("height_jitter_m", &height_jitter_m);
-    a->Visit("validation_every", &validation_every);
-    a->Visit("groups", &groups);
-    a->Visit("forest", &forest);
-    a->Visit("oracle", &oracle);
-  }
-  void Validate() const {
-    nav::CheckThat(!name.empty() && name.find('/') == std::string::npos, "name",
-                   "must be a non-empty file name");
-    nav::CheckRange("train_scenes", train_scenes, 1, 100000);
-    nav::CheckRange("eval_scenes", eval_scenes, 0, 100000);
-    nav::CheckRange("poses_per_scene", poses_per_scene, 1, 1000);
-    nav::CheckRange("scene_size_m", scene_size_m, 20.0, 1000.0);
-    nav::CheckRange("resolution_m", resolution_m, 0.02, 1.0);
-    nav::CheckRange("pose_margin_m", pose_margin_m, 0.0, 0.45 * scene_size_m);
-    nav::CheckRange("pitch_jitter_deg", pitch_jitter_deg, 0.0, 20.0);
-    nav::CheckRange("height_jitter_m", height_jitter_m, 0.0, 1.0);
-    nav::CheckThat(
-        validation_every == 0 || (validation_every >= 2 && validation_every <= train_scenes),
-        "validation_every", "must be 0 (no validation) or in [2, train_scenes]");
-    nav::CheckThat(!groups.empty(), "groups", "needs at least one group");
-    nav::CheckThat(train_seed + train_scenes <= eval_seed || eval_seed + eval_scenes <= train_seed,
-                   "eval_seed", "training and evaluation seeds overlap");
-    for (std::size_t i = 0; i < groups.size(); ++i)
-      nav::ValidateNested("groups[" + std::to_string(i) + "]", groups[i]);
-    nav::ValidateNested("forest", forest);
-    nav::ValidateNested("oracle", oracle);
-  }
-};
-
-double Draw(const Range& r, std::mt19937_64& rng) {
-  return r[0] == r[1] ? r[0] : std::uniform_real_distribution<double>(r[0], r[1])(rng);
-}
-
-// the scene of group `g` with seed `seed`: one class everywhere, parameters drawn from the ranges
-sim::SceneSpec SceneOf(const TrainingSpec& spec, const GroupSpec& g, std::uint64_t seed) {
-  std::mt19937_64 rng(seed * 7919 + 17);
-  sim::SceneSpec s;
-  s.name = g.name + "-" + std::to_string(seed);
-  s.size_x_m = s.size_y_m = spec.scene_size_m;
-  s.resolution_m = spec.resolution_m;
-  s.seed = seed;
-  s.ground_class = g.ground_class;
-  s.terrain.octaves = static_cast<int>(std::lround(Draw(g.octaves, rng)));
-  s.terrain.lacunarity = Draw(g.lacunarity, rng);
-  s.terrain.persistence = Draw(g.persistence, rng);
-  s.terrain.base_frequency_per_m = Draw(g.base_frequency_per_m, rng);
-  s.terrain.height_variation_m = Draw(g.height_variation_m, rng);
-  s.rocks.coverage = Draw(g.rock_coverage, rng);
-  s.rocks.max_diameter_m = Draw(g.rock_max_diameter_m, rng);
-  s.craters.count = static_cast<int>(std::lround(Draw(g.crater_count, rng)));
-  s.hazards.pit_count = static_cast<int>(std::lround(Draw(g.pit_count, rng)));
-  s.hazards.crack_count = static_cast<int>(std::lround(Draw(g.crack_count, rng)));
-  s.start = {spec.scene_size_m * 0.1, spec.scene_size_m * 0.5, 0.0};
-  s.goal_m = {spec.scene_size_m * 0.9, spec.scene_size_m * 0.5};
-  s.clear_radius_m = 1.0;
-  s.Validate();
-  return s;
-}
-
-// which group scene k belongs to: groups take turns in proportion to their weights
-const GroupSpec& GroupOf(const TrainingSpec& spec, int k) {
-  double total = 0;
-  for (const auto& g : spec.groups) total += g.weight;
-  const double slot = std::fmod((k + 0.5) * 0.6180339887498949, 1.0) * total;
-  double acc = 0;
-  for (const auto& g : spec.groups) {
-    acc += g.weight;
-    if (slot < acc) return g;
-  }
-  return spec.groups.back();
-}
 
 struct LabelledImage {
   std::string scene;
@@ -226,13 +75,6 @@ struct LabelledImage {
   int scene_index{0};  ///< k of the generated scene (−1 for a preset)
   double x{0}, y{0}, yaw{0};
   perception::ImageSample sample;
-};
-
-/// A survey pose with the camera's deviation from its mount.
-struct ViewPose {
-  sim::Pose2Spec pose;
-  double pitch_offset_deg{0.0};
-  double height_offset_m{0.0};
 };
 
 // the rendered image and oracle label of one view, as kept in the image cache
@@ -369,46 +211,25 @@ std::vector<LabelledImage> Labelled(const std::vector<RenderedView>& views,
   return out;
 }
 
-// random poses of a generated scene, with the camera jitter
-std::vector<ViewPose> RandomPoses(const TrainingSpec& spec, std::uint64_t seed) {
-  std::mt19937_64 rng(seed * 104729 + 3);
-  std::uniform_real_distribution<double> u(spec.pose_margin_m,
-                                           spec.scene_size_m - spec.pose_margin_m);
-  std::uniform_real_distribution<double> turn(-1.0, 1.0);
-  std::vector<ViewPose> poses;
-  for (int i = 0; i < spec.poses_per_scene; ++i) {
-    const double x = u(rng), y = u(rng);
-    // look roughly toward the scene centre so the view stays on generated ground
-    const double to_centre = std::atan2(0.5 * spec.scene_size_m - y, 0.5 * spec.scene_size_m - x);
-    ViewPose v;
-    v.pose = {x, y, to_centre + 1.2 * turn(rng)};
-    // drawn after the pose, so a spec without jitter keeps the poses of one with it
-    const double jp = turn(rng), jh = turn(rng);
-    v.pitch_offset_deg = spec.pitch_jitter_deg * jp;
-    v.height_offset_m = spec.height_jitter_m * jh;
-    poses.push_back(v);
-  }
-  return poses;
-}
-
-std::vector<LabelledImage> GeneratedSet(const TrainingSpec& spec, std::uint64_t seed0, int scenes,
-                                        const char* what, const std::string& cache_dir) {
+// the labelled images of `group_scenes` group scenes and then `transition_scenes` transition
+// scenes, the first with seed seed0
+std::vector<LabelledImage> GeneratedSet(const TrainingSpec& spec, std::uint64_t seed0,
+                                        int group_scenes, int transition_scenes, const char* what,
+                                        const std::string& cache_dir) {
   std::vector<LabelledImage> all;
   const bool tty = ::isatty(STDOUT_FILENO);
   const auto t0 = std::chrono::steady_clock::now();
+  const int scenes = group_scenes + transition_scenes;
   for (int k = 0; k < scenes; ++k) {
-    const GroupSpec& g = GroupOf(spec, k);
-    const std::uint64_t seed = seed0 + static_cast<std::uint64_t>(k);
-    const sim::SceneSpec scene = SceneOf(spec, g, seed);
+    const TrainingScene ts = TrainingSceneAt(spec, seed0, k, group_scenes);
     const auto views = ViewsOf(
-        scene, RandomPoses(spec, seed), spec.oracle, [&] { return sim::GenerateTerrain(scene); },
-        cache_dir);
-    for (auto& i : Labelled(views, scene.name, g.name, k)) all.push_back(std::move(i));
+        ts.scene, ts.views, spec.oracle, [&] { return sim::GenerateTerrain(ts.scene); }, cache_dir);
+    for (auto& i : Labelled(views, ts.scene.name, ts.group, k)) all.push_back(std::move(i));
     if (tty) {
       const double el =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      std::printf("\r%s: scene %d/%d (%s), %zu images, %.0f s", what, k + 1, scenes, g.name.c_str(),
-                  all.size(), el);
+      std::printf("\r%s: scene %d/%d (%s), %zu images, %.0f s", what, k + 1, scenes,
+                  ts.group.c_str(), all.size(), el);
       std::fflush(stdout);
     }
   }
@@ -496,7 +317,8 @@ int Train(const ParsedArgs& a) {
   const std::string out = a.GetOr("--out", (AssetsDir() / "models" / spec.name).string());
   const auto t0 = std::chrono::steady_clock::now();
   const std::vector<LabelledImage> set =
-      GeneratedSet(spec, spec.train_seed, spec.train_scenes, "train", a.GetOr("--cache", ""));
+      GeneratedSet(spec, spec.train_seed, spec.train_scenes, spec.train_transition_scenes, "train",
+                   a.GetOr("--cache", ""));
   const double render_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::vector<perception::ImageSample> samples, fit_part;
@@ -523,8 +345,9 @@ int Train(const ParsedArgs& a) {
         fit_part, params, spec.name, /*variable_importance=*/a.Has("--validate-only"));
     meta["validation"] = Evaluate(held, validation, nullptr, "validation");
     std::printf("validation (%zu images of %d scenes, fitted on %zu): accuracy %.3f\n%s%s",
-                validation.size(), spec.train_scenes / spec.validation_every, fit_part.size(),
-                meta["validation"]["accuracy"].get<double>(),
+                validation.size(),
+                (spec.train_scenes + spec.train_transition_scenes) / spec.validation_every,
+                fit_part.size(), meta["validation"]["accuracy"].get<double>(),
                 ConfusionMarkdown(meta["validation"]).c_str(),
                 GroupMarkdown(meta["validation"]).c_str());
     if (a.Has("--validate-only")) {
@@ -560,7 +383,8 @@ int Train(const ParsedArgs& a) {
       "trained %s on %zu images (flat %d, rocky %d, challenging %d) from %d scenes: "
       "render+label+features %.0f s, fit %.1f s, training-set accuracy %.3f -> %s\n",
       spec.name.c_str(), samples.size(), per_class[0], per_class[1], per_class[2],
-      spec.train_scenes, render_s, fit_s, train_eval["accuracy"].get<double>(), out.c_str());
+      spec.train_scenes + spec.train_transition_scenes, render_s, fit_s,
+      train_eval["accuracy"].get<double>(), out.c_str());
   return kExitOk;
 }
 
@@ -580,7 +404,8 @@ int Eval(const ParsedArgs& a) {
   report["model"] = model_dir;
   report["spec"] = nav::io::ToJson(spec);
   const std::string cache = a.GetOr("--cache", "");
-  const auto held_out = GeneratedSet(spec, spec.eval_seed, spec.eval_scenes, "eval", cache);
+  const auto held_out = GeneratedSet(spec, spec.eval_seed, spec.eval_scenes,
+                                     spec.eval_transition_scenes, "eval", cache);
   report["held_out"] = Evaluate(model, held_out, &csv, "held_out");
   if (!a.Has("--no-presets")) {
     std::vector<LabelledImage> presets;
