@@ -13,7 +13,7 @@ struct TerrainAssessment {
   double rock_complexity{0.0};   ///< 0 (no rocks) .. 1 (dense, large rocks)
   double slope_complexity{0.0};  ///< 0 (level) .. 1 (steep, broken relief)
   std::string rationale;         ///< short text from the model; may be empty
-  std::string source;            ///< "vlm:gpt-4o", "image:rtrees-v3", "geometric", "oracle"
+  std::string source;            ///< "vlm:gpt-4o", "image:rtrees-v4", "geometric", "oracle"
 };
 
 /// Why a classifier produced no assessment.

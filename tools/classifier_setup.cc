@@ -109,7 +109,7 @@ perception::RgbImage ToRgbImage(const sim::CameraImage& image) {
   return out;
 }
 
-std::filesystem::path DefaultImageModelDir() { return AssetsDir() / "models" / "rtrees-v3"; }
+std::filesystem::path DefaultImageModelDir() { return AssetsDir() / "models" / "rtrees-v4"; }
 
 std::unique_ptr<perception::VlmClassifier> MakeVlmClassifier(const std::string& config_path,
                                                              const sim::RoverModel& model) {

@@ -38,7 +38,7 @@ nav::GridMap OracleGrid(const sim::TerrainModel& terrain);
 
 perception::RgbImage ToRgbImage(const sim::CameraImage& image);
 
-/// assets/models/rtrees-v3: the shipped onboard model.
+/// assets/models/rtrees-v4: the shipped onboard model.
 std::filesystem::path DefaultImageModelDir();
 
 /// A VLM classifier from a config file ("" = defaults), the environment (ROVER_VLM_BASE_URL,

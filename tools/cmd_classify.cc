@@ -54,7 +54,7 @@ constexpr const char* kUsage =
     "options:\n"
     "  --classifier NAME    image (default), vlm, geometric or oracle\n"
     "  --classifiers LIST   --table1: comma-separated methods (default geometric,image)\n"
-    "  --model DIR          image classifier model (default assets/models/rtrees-v3)\n"
+    "  --model DIR          image classifier model (default assets/models/rtrees-v4)\n"
     "  --vlm-config FILE    VLM config JSON (base URL, model, timeouts, cache); the key comes "
     "only\n"
     "                       from ROVER_VLM_API_KEY or OPENAI_API_KEY\n"

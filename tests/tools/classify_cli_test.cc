@@ -206,12 +206,12 @@ TEST_CASE("rover classify --image rejects a missing, unreadable or tiny picture 
 TEST_CASE("A corrupt, missing or incompatible model file stops rover classify with exit 2") {
   const fs::path dir = TempDir("model");
   const fs::path picture = WriteTestPicture(dir);
-  const fs::path shipped = fs::path(ROVER_SOURCE_DIR) / "assets" / "models" / "rtrees-v3";
+  const fs::path shipped = fs::path(ROVER_SOURCE_DIR) / "assets" / "models" / "rtrees-v4";
   // the shipped model answers
   const Run good =
       Rover("classify --image " + picture.string() + " --model " + shipped.string(), dir);
   REQUIRE_MESSAGE(good.exit_code == 0, good.err);
-  CHECK(json::parse(good.out)["source"] == "image:rtrees-v3");
+  CHECK(json::parse(good.out)["source"] == "image:rtrees-v4");
 
   const fs::path model = dir / "model";
   fs::copy(shipped, model);

@@ -196,7 +196,7 @@ TEST_CASE("Training rejects an empty set, one class only and ragged features") {
 
 // its speed (at most 20 ms of CPU a call) is measured by `rover bench render`, not here
 TEST_CASE("The shipped model loads and gives the same class for the same 640x480 image") {
-  const std::string dir = std::string(ROVER_SOURCE_DIR) + "/assets/models/rtrees-v3";
+  const std::string dir = std::string(ROVER_SOURCE_DIR) + "/assets/models/rtrees-v4";
   REQUIRE_MESSAGE(fs::exists(fs::path(dir) / "model.json"), "no shipped model at " << dir);
   const ImageClassifier model = ImageClassifier::Load(dir);
   const RgbImage img = Synthetic(1, 42);
@@ -206,7 +206,7 @@ TEST_CASE("The shipped model loads and gives the same class for the same 640x480
     const auto again = model.Classify(img);
     REQUIRE(Ok(again));
     CHECK(std::get<TerrainAssessment>(again).terrain == std::get<TerrainAssessment>(first).terrain);
-    CHECK(std::get<TerrainAssessment>(again).source == "image:rtrees-v3");
+    CHECK(std::get<TerrainAssessment>(again).source == "image:rtrees-v4");
   }
 }
 
