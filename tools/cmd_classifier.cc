@@ -72,6 +72,7 @@ constexpr const char* kUsage =
 struct LabelledImage {
   std::string scene;
   std::string group;
+  std::string kind;    ///< "one-class" or "transition" (a generated scene), "preset"
   int scene_index{0};  ///< k of the generated scene (−1 for a preset)
   double x{0}, y{0}, yaw{0};
   perception::ImageSample sample;
@@ -190,12 +191,13 @@ std::vector<RenderedView> ViewsOf(const sim::SceneSpec& scene, const std::vector
 
 std::vector<LabelledImage> Labelled(const std::vector<RenderedView>& views,
                                     const std::string& scene, const std::string& group,
-                                    int scene_index) {
+                                    const std::string& kind, int scene_index) {
   std::vector<LabelledImage> out;
   for (const auto& r : views) {
     LabelledImage li;
     li.scene = scene;
     li.group = group;
+    li.kind = kind;
     li.scene_index = scene_index;
     li.x = r.view.pose.x_m, li.y = r.view.pose.y_m, li.yaw = r.view.pose.yaw_rad;
     perception::RgbImage rgb;
@@ -224,7 +226,8 @@ std::vector<LabelledImage> GeneratedSet(const TrainingSpec& spec, std::uint64_t 
     const TrainingScene ts = TrainingSceneAt(spec, seed0, k, group_scenes);
     const auto views = ViewsOf(
         ts.scene, ts.views, spec.oracle, [&] { return sim::GenerateTerrain(ts.scene); }, cache_dir);
-    for (auto& i : Labelled(views, ts.scene.name, ts.group, k)) all.push_back(std::move(i));
+    const char* kind = k < group_scenes ? "one-class" : "transition";
+    for (auto& i : Labelled(views, ts.scene.name, ts.group, kind, k)) all.push_back(std::move(i));
     if (tty) {
       const double el =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -249,7 +252,7 @@ json Evaluate(const perception::ImageClassifier& model, const std::vector<Labell
   int confusion[3][3] = {{0}};
   double rock_err = 0, slope_err = 0;
   int right = 0;
-  std::map<std::string, std::pair<int, int>> per_group;  // right, total
+  std::map<std::string, std::pair<int, int>> per_group, per_kind;  // right, total
   for (const auto& li : set) {
     const auto a = model.ClassifyFeatures(li.sample.features);
     const int p = static_cast<int>(a.terrain);
@@ -257,6 +260,8 @@ json Evaluate(const perception::ImageClassifier& model, const std::vector<Labell
     right += p == li.sample.label;
     per_group[li.group].first += p == li.sample.label;
     ++per_group[li.group].second;
+    per_kind[li.kind].first += p == li.sample.label;
+    ++per_kind[li.kind].second;
     if (samples_csv == nullptr) continue;
     rock_err += std::abs(a.rock_complexity - li.sample.rock_complexity);
     slope_err += std::abs(a.slope_complexity - li.sample.slope_complexity);
@@ -285,6 +290,12 @@ json Evaluate(const perception::ImageClassifier& model, const std::vector<Labell
     j["accuracy_per_group"][g] = {{"right", rt.first},
                                   {"images", rt.second},
                                   {"accuracy", static_cast<double>(rt.first) / rt.second}};
+  // one-class and transition views apart: a set of mostly one-class views hides how the model
+  // reads a view whose foreground and background differ
+  for (const auto& [k, rt] : per_kind)
+    j["accuracy_per_kind"][k] = {{"right", rt.first},
+                                 {"images", rt.second},
+                                 {"accuracy", static_cast<double>(rt.first) / rt.second}};
   return j;
 }
 
@@ -297,6 +308,23 @@ std::string GroupMarkdown(const json& e) {
                   100.0 * v["accuracy"].get<double>());
     os << line;
   }
+  return os.str();
+}
+
+// "one-class views 237/240 (98.8 %); transition views 109/120 (90.8 %)", when both kinds are in
+std::string KindMarkdown(const json& e) {
+  if (!e.contains("accuracy_per_kind") || e["accuracy_per_kind"].size() < 2) return "";
+  std::ostringstream os;
+  const char* sep = "";
+  for (const auto& [k, v] : e["accuracy_per_kind"].items()) {
+    char part[160];
+    std::snprintf(part, sizeof(part), "%s%s views %d/%d (%.1f %%)", sep, k.c_str(),
+                  v["right"].get<int>(), v["images"].get<int>(),
+                  100.0 * v["accuracy"].get<double>());
+    os << part;
+    sep = "; ";
+  }
+  os << "\n\n";
   return os.str();
 }
 
@@ -344,12 +372,12 @@ int Train(const ParsedArgs& a) {
     const perception::ImageClassifier held = perception::ImageClassifier::Train(
         fit_part, params, spec.name, /*variable_importance=*/a.Has("--validate-only"));
     meta["validation"] = Evaluate(held, validation, nullptr, "validation");
-    std::printf("validation (%zu images of %d scenes, fitted on %zu): accuracy %.3f\n%s%s",
-                validation.size(),
-                (spec.train_scenes + spec.train_transition_scenes) / spec.validation_every,
-                fit_part.size(), meta["validation"]["accuracy"].get<double>(),
-                ConfusionMarkdown(meta["validation"]).c_str(),
-                GroupMarkdown(meta["validation"]).c_str());
+    std::printf(
+        "validation (%zu images of %d scenes, fitted on %zu): accuracy %.3f\n%s%s%s",
+        validation.size(),
+        (spec.train_scenes + spec.train_transition_scenes) / spec.validation_every, fit_part.size(),
+        meta["validation"]["accuracy"].get<double>(), KindMarkdown(meta["validation"]).c_str(),
+        ConfusionMarkdown(meta["validation"]).c_str(), GroupMarkdown(meta["validation"]).c_str());
     if (a.Has("--validate-only")) {
       // the features the class forest leaned on most (feature engineering)
       const std::vector<float> imp = held.ClassVariableImportance();
@@ -416,7 +444,7 @@ int Eval(const ParsedArgs& a) {
       for (const auto& p : terrain.spec.survey_poses) views.push_back(ViewPose{p, 0.0, 0.0});
       const auto rendered = ViewsOf(
           terrain.spec, views, spec.oracle, [&] { return terrain; }, cache);
-      for (auto& i : Labelled(rendered, name, name, -1)) presets.push_back(std::move(i));
+      for (auto& i : Labelled(rendered, name, name, "preset", -1)) presets.push_back(std::move(i));
     }
     report["table1_presets"] = Evaluate(model, presets, &csv, "table1_presets");
   }
@@ -431,7 +459,7 @@ int Eval(const ParsedArgs& a) {
                   "complexity MAE %.3f\n\n",
                   set, e["images"].get<int>(), 100.0 * e["accuracy"].get<double>(),
                   e["rock_complexity_mae"].get<double>(), e["slope_complexity_mae"].get<double>());
-    md << line << ConfusionMarkdown(e) << "\n" << GroupMarkdown(e) << "\n";
+    md << line << KindMarkdown(e) << ConfusionMarkdown(e) << "\n" << GroupMarkdown(e) << "\n";
   }
   StagedDirectory dir(out);
   WriteFileAtomic((dir.path() / "eval.json").string(), report.dump(2) + "\n");

@@ -127,6 +127,14 @@ ImageClassifier ImageClassifier::Train(const std::vector<ImageSample>& samples,
   }
   if (std::count_if(per_class.begin(), per_class.end(), [](int c) { return c > 0; }) < 2)
     throw std::invalid_argument("training: samples of at least two classes are needed");
+  // OpenCV's regression forest cannot fit responses that are all zero (it asserts), so say why
+  for (const auto& [what, m] : {std::pair<const char*, const cv::Mat*>{"rock_complexity", &rock},
+                                {"slope_complexity", &slope}})
+    if (cv::countNonZero(*m) == 0)
+      throw std::invalid_argument(std::string("training: every sample's ") + what +
+                                  " is 0 (no view shows any), so its regression has nothing to "
+                                  "fit; give some of the training scenes " +
+                                  (what[0] == 'r' ? "rocks" : "relief"));
 
   ImageClassifier out;
   out.name_ = name;

@@ -409,3 +409,62 @@ TEST_CASE("challenging-2's geometric slope value keeps the paper's proportion to
   CHECK(rough <= difficult);
   fs::remove_all(dir);
 }
+
+TEST_CASE("classifier train and eval on a small spec score one-class and transition views apart") {
+  const fs::path dir = TempDir("train");
+  // two groups (flat plain, steep hills) and a transition from one into the other; coarse
+  // scenes and a small forest, so that the whole train + eval takes seconds
+  const json group_flat = {{"name", "plain"},
+                           {"ground_class", "flat"},
+                           {"height_variation_m", {0.2, 0.3}},
+                           {"rock_coverage", {0.005, 0.01}},
+                           {"rock_max_diameter_m", {0.5, 0.5}}};
+  const json group_hills = {{"name", "hills"},
+                            {"ground_class", "challenging"},
+                            {"height_variation_m", {6.0, 8.0}},
+                            {"rock_coverage", {0.02, 0.04}},
+                            {"rock_max_diameter_m", {0.5, 0.5}}};
+  const json spec = {
+      {"name", "tiny"},
+      {"train_scenes", 4},
+      {"eval_scenes", 2},
+      {"train_transition_scenes", 2},
+      {"eval_transition_scenes", 2},
+      {"poses_per_scene", 2},
+      {"scene_size_m", 40.0},
+      {"resolution_m", 0.5},
+      {"pose_margin_m", 8.0},
+      {"validation_every", 0},
+      {"transition_view_m", {-4.0, 20.0}},
+      {"groups", {group_flat, group_hills}},
+      {"transitions", {{{"name", "plain-to-hills"}, {"near", {"plain"}}, {"far", {"hills"}}}}},
+      {"forest",
+       {{"trees", 5}, {"max_depth", 4}, {"regression_trees", 2}, {"regression_max_depth", 3}}}};
+  std::ofstream(dir / "spec.json") << spec.dump();
+  const std::string env = "ROVER_CACHE_DIR=" + (dir / "terrain-cache").string();
+  const Run train = Rover("classifier train --spec " + (dir / "spec.json").string() + " --out " +
+                              (dir / "model").string(),
+                          dir, env);
+  REQUIRE_MESSAGE(train.exit_code == 0, train.err);
+  // 4 one-class and 2 transition scenes of 2 views each (a view with no ground is dropped)
+  CHECK(train.out.find("from 6 scenes") != std::string::npos);
+  const json meta = json::parse(Slurp(dir / "model" / "model.json"));
+  CHECK(meta.dump().find("plain-to-hills") != std::string::npos);
+
+  const Run eval =
+      Rover("classifier eval --no-presets --spec " + (dir / "spec.json").string() + " --model " +
+                (dir / "model").string() + " --out " + (dir / "eval").string(),
+            dir, env);
+  REQUIRE_MESSAGE(eval.exit_code == 0, eval.err);
+  const json e = json::parse(Slurp(dir / "eval" / "eval.json"));
+  const json& kinds = e["held_out"]["accuracy_per_kind"];
+  REQUIRE(kinds.contains("one-class"));
+  REQUIRE(kinds.contains("transition"));
+  CHECK(kinds["one-class"]["images"].get<int>() + kinds["transition"]["images"].get<int>() ==
+        e["held_out"]["images"].get<int>());
+  CHECK(kinds["transition"]["images"].get<int>() <= 4);
+  CHECK(kinds["transition"]["images"].get<int>() >= 1);
+  CHECK(e["held_out"]["accuracy_per_group"].contains("plain-to-hills"));
+  CHECK(Slurp(dir / "eval" / "report.md").find("transition views") != std::string::npos);
+  fs::remove_all(dir);
+}

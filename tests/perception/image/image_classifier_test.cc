@@ -181,7 +181,7 @@ TEST_CASE("A corrupt, missing or incompatible model file is an error naming the 
   fs::remove_all(dir);
 }
 
-TEST_CASE("Training rejects an empty set, one class only and ragged features") {
+TEST_CASE("Training rejects an empty set, one class only, ragged features and flat responses") {
   CHECK_THROWS_WITH_AS(ImageClassifier::Train({}, SmallForest(), "x"),
                        doctest::Contains("no samples"), std::invalid_argument);
   auto one = Samples(3, 1);
@@ -192,6 +192,11 @@ TEST_CASE("Training rejects an empty set, one class only and ragged features") {
   ragged[4].features.pop_back();
   CHECK_THROWS_WITH_AS(ImageClassifier::Train(ragged, SmallForest(), "x"),
                        doctest::Contains("sample 4"), std::invalid_argument);
+  // scenes without rocks give every view rock complexity 0: a clear error, not OpenCV's assert
+  auto rockless = Samples(3, 1);
+  for (auto& s : rockless) s.rock_complexity = 0.0f;
+  CHECK_THROWS_WITH_AS(ImageClassifier::Train(rockless, SmallForest(), "x"),
+                       doctest::Contains("rock_complexity is 0"), std::invalid_argument);
 }
 
 // its speed (at most 20 ms of CPU a call) is measured by `rover bench render`, not here
