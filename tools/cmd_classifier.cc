@@ -11,7 +11,6 @@
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -46,16 +45,17 @@ constexpr const char* kUsage =
     "DIR\n\n"
     "train: generates scenes from the spec's per-class parameter ranges (seeds disjoint from the\n"
     "  presets), and transition scenes (one group's ground up to a boundary, another's beyond it,\n"
-    "  viewed from before it, as on a route from one zone into the next), renders the navigation "
-    "camera at several poses in each, labels every image with\n"
-    "  the oracle (class raster, rock cover and slope over the camera's footprint), extracts the\n"
-    "  image features and trains the forests; writes the model directory (default\n"
+    "  viewed from before it, as on a route from one zone into the next), renders the navigation\n"
+    "  camera at several poses in each, labels every image with the oracle (class raster, rock\n"
+    "  cover and slope over the camera's footprint), extracts the image features and trains the\n"
+    "  forests; writes the model directory (default\n"
     "  assets/models/<spec name>). Every validation_every-th training scene is first held out:\n"
     "  the forests fitted on the others are scored on it (model selection), then the model is\n"
     "  refitted on all training scenes.\n"
     "eval: the same on held-out scenes (the spec's eval_seed) and on the twelve Table I presets\n"
     "  (five survey poses each): confusion matrices, accuracy, mean absolute score error;\n"
-    "  accuracy per scene group; writes eval.json, confusion.csv, samples.csv and report.md.\n\n"
+    "  accuracy per scene group and for one-class and transition views apart; writes eval.json,\n"
+    "  confusion.csv, samples.csv and report.md.\n\n"
     "options:\n"
     "  --spec FILE    training spec (default assets/classifier/default.json)\n"
     "  --model DIR    model to evaluate (default assets/models/rtrees-v4)\n"

@@ -30,9 +30,14 @@ const T& TakeTurn(const std::vector<T>& entries, int k) {
   return entries.back();
 }
 
-const GroupSpec& GroupNamed(const TrainingSpec& spec, const std::string& name) {
+const GroupSpec* FindGroup(const TrainingSpec& spec, const std::string& name) {
   for (const auto& g : spec.groups)
-    if (g.name == name) return g;
+    if (g.name == name) return &g;
+  return nullptr;
+}
+
+const GroupSpec& GroupNamed(const TrainingSpec& spec, const std::string& name) {
+  if (const GroupSpec* g = FindGroup(spec, name)) return *g;
   throw std::invalid_argument("no group named '" + name + "'");  // Validate() rules this out
 }
 
@@ -193,16 +198,15 @@ void TrainingSpec::Validate() const {
   for (std::size_t i = 0; i < groups.size(); ++i)
     nav::ValidateNested("groups[" + std::to_string(i) + "]", groups[i]);
   nav::CheckThat(
-      transitions.size() > 0 || (train_transition_scenes == 0 && eval_transition_scenes == 0),
+      !transitions.empty() || (train_transition_scenes == 0 && eval_transition_scenes == 0),
       "transitions", "needs at least one transition when transition scenes are asked for");
   for (std::size_t i = 0; i < transitions.size(); ++i) {
+    const TransitionSpec& t = transitions[i];
     const std::string field = "transitions[" + std::to_string(i) + "]";
-    nav::ValidateNested(field, transitions[i]);
-    for (const auto* names : {&transitions[i].near, &transitions[i].far})
+    nav::ValidateNested(field, t);
+    for (const auto& [side, names] : {std::pair{".near", &t.near}, std::pair{".far", &t.far}})
       for (const auto& n : *names)
-        nav::CheckThat(std::any_of(groups.begin(), groups.end(),
-                                   [&](const GroupSpec& g) { return g.name == n; }),
-                       field + (names == &transitions[i].near ? ".near" : ".far"),
+        nav::CheckThat(FindGroup(*this, n) != nullptr, field + side,
                        "'" + n + "' is not the name of a group");
   }
   nav::ValidateNested("forest", forest);
