@@ -204,14 +204,15 @@ bool MapServer::SkipWaypoint() {
   return true;
 }
 
-PathCheck MapServer::CheckPath(const Path2& path_W) const {
+PathCheck MapServer::CheckPath(const Path2& path_W, double collision_cost,
+                               double radius_m) const {
   PathCheck check;
   if (path_W.empty()) return check;
   const auto& cost = map_.layer("cost");
   const double res = map_.resolution_m();
-  const int r = static_cast<int>(std::ceil(params_.check_radius_m / res));
-  const double r2 = std::pow(params_.check_radius_m / res, 2);
-  // a point's footprint: the cells whose centres lie within check_radius_m of the point's cell
+  const int r = static_cast<int>(std::ceil(radius_m / res));
+  const double r2 = std::pow(radius_m / res, 2);
+  // a point's footprint: the cells whose centres lie within radius_m of the point's cell
   const auto point_cost = [&](const Eigen::Vector2d& p, bool* hit) {
     float worst = kUnknownCost;
     const Eigen::Vector2i c0 = map_.UnboundedCellOf(p);
@@ -223,7 +224,7 @@ PathCheck MapServer::CheckPath(const Path2& path_W) const {
         const float v = cost[map_.Index(c)];
         if (!Known(v)) continue;
         worst = std::max(worst, v);
-        if (v >= params_.collision_cost) *hit = true;
+        if (v >= collision_cost) *hit = true;
       }
     return worst;
   };

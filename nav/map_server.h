@@ -142,7 +142,12 @@ class MapServer {
 
   // --- path collision check ---
   /// Checks `path_W` (the remaining path) against the global costmap.
-  PathCheck CheckPath(const Path2& path_W) const;
+  PathCheck CheckPath(const Path2& path_W) const {
+    return CheckPath(path_W, params_.collision_cost, params_.check_radius_m);
+  }
+  /// As CheckPath(), with a collision at a known cost ≥ collision_cost within radius_m of the
+  /// path (the efficient mode's guard, nav/mode_manager.h EfficientGuardParams).
+  PathCheck CheckPath(const Path2& path_W, double collision_cost, double radius_m) const;
   /// CheckPath() when at least path_check_period_s has passed since the last check (the first
   /// call is always due); a collision raises the replan signal. std::nullopt when not due.
   std::optional<PathCheck> CheckPathIfDue(double t_s, const Path2& path_W);

@@ -6,6 +6,12 @@
 
 namespace rover::nav {
 
+void EfficientGuardParams::Validate() const {
+  CheckRange("blocking_cost", blocking_cost, 1.0, 100.0);
+  CheckRange("radius_m", radius_m, 0.0, 20.0);
+  CheckRange("ahead_m", ahead_m, 1.0, 500.0);
+}
+
 void ModeManagerParams::Validate() const {
   CheckRange("classification_period_s", classification_period_s, 0.1, 600.0);
   CheckRange("step_down_count", step_down_count, 1, 100);
@@ -13,6 +19,7 @@ void ModeManagerParams::Validate() const {
   CheckRange("escalation_hold_s", escalation_hold_s, 0.0, 3600.0);
   CheckRange("failure_limit", failure_limit, 1, 100);
   ValidateNested("route_view", route_view);
+  ValidateNested("efficient_guard", efficient_guard);
 }
 
 ModeManager::ModeManager(const ModeManagerParams& params)
@@ -38,7 +45,8 @@ ModeEvent ModeManager::SwitchTo(double t_s, Mode to, SwitchReason reason) {
 
 std::optional<ModeEvent> ModeManager::OnClassification(double t_s,
                                                        std::optional<TerrainClass> terrain,
-                                                       bool view_covers_route) {
+                                                       bool view_covers_route,
+                                                       bool efficient_path_clear) {
   if (stopped_) return std::nullopt;
   // failure policy: keep the mode; N in a row → conservative
   if (!terrain) {
@@ -60,9 +68,21 @@ std::optional<ModeEvent> ModeManager::OnClassification(double t_s,
     return std::nullopt;
   }
   down_target_ = down_count_ == 0 ? wanted : std::max(down_target_, wanted);
-  if (++down_count_ >= params_.step_down_count)
-    return SwitchTo(t_s, down_target_, SwitchReason::kClassification);
-  return std::nullopt;
+  if (++down_count_ < params_.step_down_count) return std::nullopt;
+  Mode to = down_target_;
+  // the blind mode only where the map shows its path clear: else the safe mode, or, already in
+  // it, the count kept so that the step down follows the first agreeing classification that
+  // finds the path clear
+  if (to == Mode::kEfficient && !efficient_path_clear && params_.efficient_guard.enabled)
+    to = Mode::kSafe;
+  if (to == mode_) return std::nullopt;
+  return SwitchTo(t_s, to, SwitchReason::kClassification);
+}
+
+std::optional<ModeEvent> ModeManager::OnEfficientPathBlocked(double t_s) {
+  if (stopped_ || mode_ != Mode::kEfficient || !params_.efficient_guard.enabled)
+    return std::nullopt;
+  return SwitchTo(t_s, Mode::kSafe, SwitchReason::kPathBlocked);
 }
 
 std::optional<ModeEvent> ModeManager::OnPlanning(double t_s, bool has_own_plan,

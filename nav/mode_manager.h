@@ -22,6 +22,33 @@
 
 namespace rover::nav {
 
+/// The efficient mode is blind: it drives its B-spline through whatever lies on it. The map
+/// server knows what the other modes mapped, so the manager keeps the rover out of the blind mode
+/// while that map shows a rock on its path: a step down to the efficient mode whose curve from
+/// the pose to the waypoint crosses one goes to the safe mode instead (or stays there), and the
+/// efficient mode whose path comes to cross one (a new waypoint's curve, cells mapped before the
+/// step down) hands over to the safe mode (SwitchReason::kPathBlocked). The caller checks the path
+/// against the map server's costmap (MapServer::CheckPath) with these parameters.
+struct EfficientGuardParams {
+  bool enabled{true};
+  /// A known cell at or above this cost on the path blocks it, 1..100: 99 is the straddle level
+  /// ("a wheel must not touch this"), which a blind path does not keep between its wheels.
+  double blocking_cost{99.0};
+  /// Cells within this distance of the path count, 0..20 m; the rover's half-width (filled from
+  /// the rover model, nav/nav_params.h ApplyRoverLimits).
+  double radius_m{0.6};
+  double ahead_m{30.0};  ///< the length of path checked ahead of the rover, 1..500 m
+
+  template <class A>
+  void Serialize(A* a) {
+    a->Visit("enabled", &enabled);
+    a->Visit("blocking_cost", &blocking_cost);
+    a->Visit("radius_m", &radius_m);
+    a->Visit("ahead_m", &ahead_m);
+  }
+  void Validate() const;  ///< throws std::invalid_argument naming the field
+};
+
 struct ModeManagerParams {
   Mode initial_mode{Mode::kConservative};  ///< the mode before the first classification
   double classification_period_s{5.0};     ///< 0.2 Hz, 0.1..600 s
@@ -42,6 +69,7 @@ struct ModeManagerParams {
   /// A step down counts only an image that saw the route ahead (nav/route_view.h); the caller
   /// judges it with these parameters and passes the answer to OnClassification.
   RouteViewParams route_view;
+  EfficientGuardParams efficient_guard;
 
   template <class A>
   void Serialize(A* a) {
@@ -54,6 +82,7 @@ struct ModeManagerParams {
     a->Visit("allow_escalation", &allow_escalation);
     a->Visit("skip_unreachable_waypoints", &skip_unreachable_waypoints);
     a->Visit("route_view", &route_view);
+    a->Visit("efficient_guard", &efficient_guard);
   }
   void Validate() const;  ///< throws std::invalid_argument naming the field
 };
@@ -64,13 +93,15 @@ enum class SwitchReason {
   kClassifierFailure,  ///< failure_limit consecutive classifier failures
   kStop,  ///< no plan for escalation_timeout_s in the conservative mode (or without escalation)
   kSkipWaypoint,  ///< as kStop, but before an intermediate waypoint: it is given up
+  kPathBlocked,   ///< the efficient mode's path crosses a mapped rock (EfficientGuardParams)
 };
-inline constexpr std::array<std::pair<SwitchReason, const char*>, 5> kSwitchReasonNames{{
+inline constexpr std::array<std::pair<SwitchReason, const char*>, 6> kSwitchReasonNames{{
     {SwitchReason::kClassification, "classification"},
     {SwitchReason::kEscalation, "escalation"},
     {SwitchReason::kClassifierFailure, "classifier_failure"},
     {SwitchReason::kStop, "stop"},
     {SwitchReason::kSkipWaypoint, "skip_waypoint"},
+    {SwitchReason::kPathBlocked, "path_blocked"},
 }};
 inline constexpr const auto& EnumNames(SwitchReason) { return kSwitchReasonNames; }
 inline const char* ToString(SwitchReason r) {
@@ -102,9 +133,16 @@ class ModeManager {
 
   /// A classifier result; std::nullopt is a failure (timeout, bad answer, …). view_covers_route
   /// false: the image did not see the route ahead, so a class below the current mode does not
-  /// count toward a step down (a safer one is still taken at once).
+  /// count toward a step down (a safer one is still taken at once). efficient_path_clear false:
+  /// the efficient mode's curve from the pose crosses a mapped rock (EfficientGuardParams), so a
+  /// step down that would end in the efficient mode ends in the safe mode (none from the safe
+  /// mode); ignored when the guard is disabled.
   std::optional<ModeEvent> OnClassification(double t_s, std::optional<TerrainClass> terrain,
-                                            bool view_covers_route = true);
+                                            bool view_covers_route = true,
+                                            bool efficient_path_clear = true);
+  /// The efficient mode's path ahead crosses a mapped rock: the safe mode takes over (kPathBlocked).
+  /// std::nullopt, and nothing changes, in another mode, once stopped or with the guard disabled.
+  std::optional<ModeEvent> OnEfficientPathBlocked(double t_s);
   /// Called every control tick with whether the active mode has a plan of its own, and whether
   /// the waypoint it plans for is the final one (only an intermediate one can be given up).
   std::optional<ModeEvent> OnPlanning(double t_s, bool has_own_plan, bool final_waypoint = true);

@@ -66,7 +66,8 @@ inline double TurnRadiusAt(const RoverLimits& rover, double speed_mps) {
 inline constexpr double kRotateInPlaceMinAngleRad = 0.785398;
 
 /// Writes the rover-dependent fields of `params` from `rover`: A* inflation radii and the map
-/// server's path-check radius (half-width less the coarsest planning cell, planning_cell_m); each
+/// server's path-check radius (half-width less the coarsest planning cell, planning_cell_m) and the
+/// efficient guard's (the half-width); each
 /// mode's curvature clamps and the efficient curve's radius (TurnRadiusAt the mode's speed); the
 /// grid modes' turn on the spot for a rover with min_turn_radius_m 0.
 inline void ApplyRoverLimits(const RoverLimits& rover, NavParams* params,
@@ -91,6 +92,8 @@ inline void ApplyRoverLimits(const RoverLimits& rover, NavParams* params,
   // path, so it looks one coarsest planning cell less far around it: a path found clear is then
   // never flagged for its discretisation alone, only for what was mapped since
   params->map_server.check_radius_m = std::max(0.0, rover.half_width_m - planning_cell_m);
+  // the blind path is checked over the whole footprint: the efficient mode keeps no clearance
+  params->manager.efficient_guard.radius_m = rover.half_width_m;
 }
 
 }  // namespace rover::nav

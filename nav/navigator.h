@@ -44,8 +44,9 @@ class Navigator {
 
   /// A classifier result (std::nullopt = failure) for the manager.
   std::optional<ModeEvent> OnClassification(double t_s, std::optional<TerrainClass> terrain,
-                                            bool view_covers_route = true) {
-    return manager_.OnClassification(t_s, terrain, view_covers_route);
+                                            bool view_covers_route = true,
+                                            bool efficient_path_clear = true) {
+    return manager_.OnClassification(t_s, terrain, view_covers_route, efficient_path_clear);
   }
 
   /// The way the rover came (ModeInput::trail_W), across modes.

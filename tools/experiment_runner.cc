@@ -399,6 +399,8 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
     }
     return points_L;
   };
+  const nav::EfficientGuardParams& guard = cfg.nav.manager.efficient_guard;
+  std::optional<double> last_guard_check_s;
   auto record_switch = [&](double t, const nav::ModeEvent& ev) {
     ++m.mode_switches;
     event(t, "mode_switch",
@@ -630,7 +632,28 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
         body["frame"] = "frames/frame_" + std::to_string(pending->frame) + ".jpg";
       event(t, "classification", body);
       if (pending->terrain) last_class = pending->terrain;
-      if (const auto ev = navigator.OnClassification(t, pending->terrain, pending->view_covers_route)) record_switch(t, *ev);
+      // a step down to the blind mode only where the map shows its curve clear (the guard,
+      // nav/mode_manager.h EfficientGuardParams)
+      bool efficient_clear = true;
+      if (pending->terrain == nav::TerrainClass::kFlat &&
+          navigator.manager().mode() != nav::Mode::kEfficient && guard.enabled) {
+        if (const auto wp = server.CurrentWaypoint()) {
+          const auto curve =
+              nav::CurvePathToWaypoint(nav::MakePose2(p_est.x(), p_est.y(), est.yaw_rad()), *wp,
+                                       cfg.nav.efficient.curve);
+          const auto check = server.CheckPath(curve.path_W, guard.blocking_cost, guard.radius_m);
+          if (check.collision && check.first_blocked_arc_m <= guard.ahead_m) {
+            efficient_clear = false;
+            event(t, "efficient_path_blocked",
+                  {{"mode", nav::ToString(navigator.manager().mode())},
+                   {"arc_m", std::round(check.first_blocked_arc_m * 100) / 100},
+                   {"cost", check.max_cost}});
+          }
+        }
+      }
+      if (const auto ev = navigator.OnClassification(t, pending->terrain,
+                                                     pending->view_covers_route, efficient_clear))
+        record_switch(t, *ev);
       pending.reset();
     }
 
@@ -654,6 +677,26 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
       m.outcome = "timeout";
       m.failure_reason = "goal not reached within " + Fmt(timeout_s, 0) + " s";
       break;
+    }
+
+    // the efficient mode's path against what the other modes mapped, at the path check's rate:
+    // a mapped rock on it hands over to the safe mode
+    if (guard.enabled && navigator.manager().mode() == nav::Mode::kEfficient &&
+        mode == nav::Mode::kEfficient &&
+        (!last_guard_check_s || t - *last_guard_check_s >=
+                                    cfg.nav.map_server.path_check_period_s - 1e-9)) {
+      last_guard_check_s = t;
+      const auto check = server.CheckPath(nav::RemainingPath(navigator.path(), p_est),
+                                          guard.blocking_cost, guard.radius_m);
+      if (check.collision && check.first_blocked_arc_m <= guard.ahead_m) {
+        if (const auto ev = navigator.manager().OnEfficientPathBlocked(t)) {
+          record_switch(t, *ev);
+          event(t, "efficient_path_blocked",
+                {{"mode", "efficient"},
+                 {"arc_m", std::round(check.first_blocked_arc_m * 100) / 100},
+                 {"cost", check.max_cost}});
+        }
+      }
     }
 
     // the mode's local window and the map server's path check

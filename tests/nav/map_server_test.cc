@@ -243,6 +243,25 @@ TEST_CASE("Map server path check runs at 1 Hz and raises the replan signal on co
   CHECK(server.CheckPath({{1, 12}, {19, 12}}).max_cost == rover::nav::kUnknownCost);
 }
 
+TEST_CASE("Map server checks a path at a given cost level and footprint radius") {
+  // a straddle-level cell (99) centred 1.25 m beside a path along y = 5 (0.1 m cells)
+  MapServer server({0, 0}, 0.1, 200, 100);
+  GridMap rock({9.95, 6.2}, 0.1, 1, 1);
+  rock.AddLayer("cost", 99.0f);
+  server.Merge(rock, "cost", Mode::kConservative, 0.0);
+  const rover::nav::Path2 path{{1, 5}, {19, 5}};
+  // the map server's own check (lethal only, no radius) does not see it
+  CHECK_FALSE(server.CheckPath(path).collision);
+  // the blind path's footprint does, from 99 up, within 1.6 m but not 1.0 m
+  const auto hit = server.CheckPath(path, 99.0, 1.6);
+  CHECK(hit.collision);
+  CHECK(hit.max_cost == doctest::Approx(99.0));
+  // first reached where the disc of 1.6 m first covers the cell centre: x = 10 - sqrt(1.6²-1.2²)
+  CHECK(hit.first_blocked_arc_m == doctest::Approx(9.0 - std::sqrt(1.6 * 1.6 - 1.2 * 1.2)).epsilon(0.02));
+  CHECK_FALSE(server.CheckPath(path, 100.0, 1.6).collision);
+  CHECK_FALSE(server.CheckPath(path, 99.0, 1.0).collision);
+}
+
 TEST_CASE("Map server serves waypoints in order and never skips one not reached") {
   MapServer server({0, 0}, 1.0, 100, 100);
   server.SetWaypoints({{10, 0}, {20, 0}, {30, 0}});

@@ -246,6 +246,56 @@ TEST_CASE("The safest mode gives up an intermediate waypoint it cannot plan to, 
   CHECK(multi.mode() == K);
 }
 
+TEST_CASE("A step down to the blind mode whose path crosses a mapped rock ends in the safe mode") {
+  ModeManagerParams p;
+  p.initial_mode = K;
+  ModeManager m(p);
+  // conservative, two flats, the efficient curve blocked: safe instead of efficient
+  m.OnClassification(0.0, F, true, /*efficient_path_clear=*/false);
+  const auto ev = m.OnClassification(5.0, F, true, false);
+  REQUIRE(ev);
+  CHECK(ev->from == K);
+  CHECK(ev->to == S);
+  CHECK(m.mode() == S);
+  // in the safe mode a blocked path holds it; the count is kept, so the first clear flat steps
+  // down at once
+  m.OnClassification(10.0, F, true, false);
+  CHECK_FALSE(m.OnClassification(15.0, F, true, false));
+  CHECK(m.mode() == S);
+  CHECK(m.pending_step_down() == 2);
+  const auto down = m.OnClassification(20.0, F, true, true);
+  REQUIRE(down);
+  CHECK(down->to == E);
+  // a step down to the safe mode is not the guard's business
+  ModeManager r(p);
+  r.OnClassification(0.0, R, true, false);
+  CHECK(r.OnClassification(5.0, R, true, false)->to == S);
+  // disabled, the class alone decides
+  p.efficient_guard.enabled = false;
+  ModeManager off(p);
+  off.OnClassification(0.0, F, true, false);
+  CHECK(off.OnClassification(5.0, F, true, false)->to == E);
+}
+
+TEST_CASE("The efficient mode whose path comes to cross a mapped rock hands over to the safe mode") {
+  ModeManagerParams p;
+  p.initial_mode = E;
+  ModeManager m(p);
+  const auto ev = m.OnEfficientPathBlocked(3.0);
+  REQUIRE(ev);
+  CHECK(ev->from == E);
+  CHECK(ev->to == S);
+  CHECK(ev->reason == SwitchReason::kPathBlocked);
+  CHECK(m.mode() == S);
+  // only the efficient mode hands over
+  CHECK_FALSE(m.OnEfficientPathBlocked(4.0));
+  CHECK(m.mode() == S);
+  p.efficient_guard.enabled = false;
+  ModeManager off(p);
+  CHECK_FALSE(off.OnEfficientPathBlocked(3.0));
+  CHECK(off.mode() == E);
+}
+
 TEST_CASE("ModeManagerParams::Validate names the bad field") {
   ModeManagerParams p;
   p.step_down_count = 0;
@@ -257,5 +307,9 @@ TEST_CASE("ModeManagerParams::Validate names the bad field") {
   p = {};
   p.route_view.ahead_m = 0.0;
   CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("route_view.ahead_m"),
+                       std::invalid_argument);
+  p = {};
+  p.efficient_guard.blocking_cost = 0.0;
+  CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("efficient_guard.blocking_cost"),
                        std::invalid_argument);
 }
