@@ -6,12 +6,6 @@
 
 namespace rover::nav {
 
-void EfficientGuardParams::Validate() const {
-  CheckRange("blocking_cost", blocking_cost, 1.0, 100.0);
-  CheckRange("radius_m", radius_m, 0.0, 20.0);
-  CheckRange("ahead_m", ahead_m, 1.0, 500.0);
-}
-
 void ModeManagerParams::Validate() const {
   CheckRange("classification_period_s", classification_period_s, 0.1, 600.0);
   CheckRange("step_down_count", step_down_count, 1, 100);
@@ -47,6 +41,7 @@ std::optional<ModeEvent> ModeManager::OnClassification(double t_s,
                                                        std::optional<TerrainClass> terrain,
                                                        bool view_covers_route,
                                                        bool efficient_path_clear) {
+  guard_held_ = false;
   if (stopped_) return std::nullopt;
   // failure policy: keep the mode; N in a row → conservative
   if (!terrain) {
@@ -73,8 +68,10 @@ std::optional<ModeEvent> ModeManager::OnClassification(double t_s,
   // the blind mode only where the map shows its path clear: else the safe mode, or, already in
   // it, the count kept so that the step down follows the first agreeing classification that
   // finds the path clear
-  if (to == Mode::kEfficient && !efficient_path_clear && params_.efficient_guard.enabled)
+  if (to == Mode::kEfficient && !efficient_path_clear && params_.efficient_guard.enabled) {
     to = Mode::kSafe;
+    guard_held_ = true;
+  }
   if (to == mode_) return std::nullopt;
   return SwitchTo(t_s, to, SwitchReason::kClassification);
 }

@@ -17,37 +17,11 @@
 #include <vector>
 
 #include "nav/mode.h"
+#include "nav/efficient_guard.h"
 #include "nav/route_view.h"
 #include "nav/terrain_class.h"
 
 namespace rover::nav {
-
-/// The efficient mode is blind: it drives its B-spline through whatever lies on it. The map
-/// server knows what the other modes mapped, so the manager keeps the rover out of the blind mode
-/// while that map shows a rock on its path: a step down to the efficient mode whose curve from
-/// the pose to the waypoint crosses one goes to the safe mode instead (or stays there), and the
-/// efficient mode whose path comes to cross one (a new waypoint's curve, cells mapped before the
-/// step down) hands over to the safe mode (SwitchReason::kPathBlocked). The caller checks the path
-/// against the map server's costmap (MapServer::CheckPath) with these parameters.
-struct EfficientGuardParams {
-  bool enabled{true};
-  /// A known cell at or above this cost on the path blocks it, 1..100: 99 is the straddle level
-  /// ("a wheel must not touch this"), which a blind path does not keep between its wheels.
-  double blocking_cost{99.0};
-  /// Cells within this distance of the path count, 0..20 m; the rover's half-width (filled from
-  /// the rover model, nav/nav_params.h ApplyRoverLimits).
-  double radius_m{0.6};
-  double ahead_m{30.0};  ///< the length of path checked ahead of the rover, 1..500 m
-
-  template <class A>
-  void Serialize(A* a) {
-    a->Visit("enabled", &enabled);
-    a->Visit("blocking_cost", &blocking_cost);
-    a->Visit("radius_m", &radius_m);
-    a->Visit("ahead_m", &ahead_m);
-  }
-  void Validate() const;  ///< throws std::invalid_argument naming the field
-};
 
 struct ModeManagerParams {
   Mode initial_mode{Mode::kConservative};  ///< the mode before the first classification
@@ -148,6 +122,9 @@ class ModeManager {
   std::optional<ModeEvent> OnPlanning(double t_s, bool has_own_plan, bool final_waypoint = true);
 
   int consecutive_failures() const { return failures_; }
+  /// The last OnClassification() would have stepped down to the efficient mode but the guard
+  /// (efficient_path_clear false) held it in, or took it to, the safe mode.
+  bool guard_held_last() const { return guard_held_; }
   int pending_step_down() const { return down_count_; }
 
  private:
@@ -161,6 +138,7 @@ class ModeManager {
   int down_count_{0};
   Mode down_target_{Mode::kEfficient};
   std::optional<double> no_plan_since_s_;
+  bool guard_held_{false};
   bool skipped_since_plan_{false};  // a waypoint was given up and no plan has come since
   std::optional<double> escalated_at_s_;
   Mode escalation_floor_{Mode::kEfficient};

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "nav/efficient_guard.h"
 #include "nav/io/json_archive.h"
 #include "nav/map_server.h"
 #include "nav/nav_params.h"
@@ -634,26 +635,25 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
       if (pending->terrain) last_class = pending->terrain;
       // a step down to the blind mode only where the map shows its curve clear (the guard,
       // nav/mode_manager.h EfficientGuardParams)
-      bool efficient_clear = true;
-      if (pending->terrain == nav::TerrainClass::kFlat &&
-          navigator.manager().mode() != nav::Mode::kEfficient && guard.enabled) {
-        if (const auto wp = server.CurrentWaypoint()) {
-          const auto curve =
-              nav::CurvePathToWaypoint(nav::MakePose2(p_est.x(), p_est.y(), est.yaw_rad()), *wp,
-                                       cfg.nav.efficient.curve);
-          const auto check = server.CheckPath(curve.path_W, guard.blocking_cost, guard.radius_m);
-          if (check.collision && check.first_blocked_arc_m <= guard.ahead_m) {
-            efficient_clear = false;
-            event(t, "efficient_path_blocked",
-                  {{"mode", nav::ToString(navigator.manager().mode())},
-                   {"arc_m", std::round(check.first_blocked_arc_m * 100) / 100},
-                   {"cost", check.max_cost}});
-          }
-        }
+      nav::GuardCheck guard_check;
+      const nav::Mode mode_before = navigator.manager().mode();
+      if (pending->terrain == nav::TerrainClass::kFlat && pending->view_covers_route &&
+          mode_before != nav::Mode::kEfficient && guard.enabled) {
+        if (const auto wp = server.CurrentWaypoint())
+          guard_check = nav::CheckStepDownPath(server,
+                                               nav::MakePose2(p_est.x(), p_est.y(), est.yaw_rad()),
+                                               *wp, cfg.nav.efficient.curve, guard);
       }
-      if (const auto ev = navigator.OnClassification(t, pending->terrain,
-                                                     pending->view_covers_route, efficient_clear))
+      if (const auto ev = navigator.OnClassification(t, pending->terrain, pending->view_covers_route,
+                                                     !guard_check.blocked))
         record_switch(t, *ev);
+      if (navigator.manager().guard_held_last()) {
+        ++m.efficient_guard_holds;
+        event(t, "efficient_path_blocked",
+              {{"mode", nav::ToString(mode_before)},
+               {"arc_m", std::round(guard_check.arc_m * 100) / 100},
+               {"cost", guard_check.max_cost}});
+      }
       pending.reset();
     }
 
@@ -686,14 +686,15 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
         (!last_guard_check_s || t - *last_guard_check_s >=
                                     cfg.nav.map_server.path_check_period_s - 1e-9)) {
       last_guard_check_s = t;
-      const auto check = server.CheckPath(nav::RemainingPath(navigator.path(), p_est),
-                                          guard.blocking_cost, guard.radius_m);
-      if (check.collision && check.first_blocked_arc_m <= guard.ahead_m) {
+      const auto check =
+          nav::CheckBlindPath(server, nav::RemainingPath(navigator.path(), p_est), guard);
+      if (check.blocked) {
         if (const auto ev = navigator.manager().OnEfficientPathBlocked(t)) {
+          ++m.efficient_guard_holds;
           record_switch(t, *ev);
           event(t, "efficient_path_blocked",
                 {{"mode", "efficient"},
-                 {"arc_m", std::round(check.first_blocked_arc_m * 100) / 100},
+                 {"arc_m", std::round(check.arc_m * 100) / 100},
                  {"cost", check.max_cost}});
         }
       }

@@ -549,16 +549,20 @@ std::string ReportMarkdown(const Report& report, const std::vector<std::string>&
   }
 
   o << "\n## Runs\n\npose error: |estimated - true| position at the end / its largest along the "
-       "run; goal: the truth's distance to the final waypoint at the end.\n\n"
+       "run; goal: the truth's distance to the final waypoint at the end; guard holds: step downs "
+       "to the efficient mode, or efficient stretches, the map showed a rock on "
+       "(nav/efficient_guard.h).\n\n"
        "| scene | group | seed | outcome | time (s) | distance (m) | energy (Wh) | "
-       "hazards | switches | waypoints skipped | goal (m) | pose error (m) | directory |\n"
-       "|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
+       "hazards | switches | guard holds | waypoints skipped | goal (m) | pose error (m) | "
+       "directory |\n"
+       "|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
   for (const auto& r : report.runs) {
     const RunMetrics& m = r.metrics;
     o << "| " << SceneLabel(m.scene) << " | " << GroupLabel(m) << " | " << m.seed << " | "
       << m.outcome << (m.failure_reason.empty() ? "" : ": " + m.failure_reason) << " | "
       << Md(m.time_s, 1) << " | " << Md(m.distance_m, 1) << " | " << Md(m.energy_wh, 2) << " | "
-      << m.hazards << " | " << m.mode_switches << " | " << m.waypoints_skipped << " | "
+      << m.hazards << " | " << m.mode_switches << " | " << m.efficient_guard_holds << " | "
+      << m.waypoints_skipped << " | "
       << Md(m.final_goal_distance_m, 2) << " | " << Md(m.pose_error_final_m, 2) << " / "
       << Md(m.pose_error_max_m, 2) << " | " << r.dir.string() << " |\n";
   }

@@ -96,6 +96,10 @@ struct RunMetrics {
   int replans{0};
   int mode_switches{0};
   int waypoints_skipped{0};  ///< intermediate waypoints the navigation gave up (no path for T)
+  /// Step downs to the efficient mode the guard turned into the safe mode, and efficient
+  /// stretches it ended, because the map showed a rock on the blind path (nav/mode_manager.h
+  /// EfficientGuardParams).
+  int efficient_guard_holds{0};
   int hazards{0};  ///< hazard events of every kind
   int rock_strikes{0};
   double min_rock_clearance_m{0.0};  ///< closest approach of the rover footprint to a rock (true)
@@ -140,6 +144,7 @@ struct RunMetrics {
     a->Visit("replans", &replans);
     a->Visit("mode_switches", &mode_switches);
     a->Visit("waypoints_skipped", &waypoints_skipped);
+    a->Visit("efficient_guard_holds", &efficient_guard_holds);
     a->Visit("hazards", &hazards);
     a->Visit("rock_strikes", &rock_strikes);
     a->Visit("min_rock_clearance_m", &min_rock_clearance_m);

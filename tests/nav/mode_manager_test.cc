@@ -257,15 +257,18 @@ TEST_CASE("A step down to the blind mode whose path crosses a mapped rock ends i
   CHECK(ev->from == K);
   CHECK(ev->to == S);
   CHECK(m.mode() == S);
+  CHECK(m.guard_held_last());
   // in the safe mode a blocked path holds it; the count is kept, so the first clear flat steps
   // down at once
   m.OnClassification(10.0, F, true, false);
   CHECK_FALSE(m.OnClassification(15.0, F, true, false));
   CHECK(m.mode() == S);
   CHECK(m.pending_step_down() == 2);
+  CHECK(m.guard_held_last());
   const auto down = m.OnClassification(20.0, F, true, true);
   REQUIRE(down);
   CHECK(down->to == E);
+  CHECK_FALSE(m.guard_held_last());
   // a step down to the safe mode is not the guard's business
   ModeManager r(p);
   r.OnClassification(0.0, R, true, false);

@@ -322,8 +322,9 @@ TEST_CASE("WriteReport writes Markdown, CSV and PNG plots") {
   CHECK(md.find("## Table II") != std::string::npos);
   CHECK(md.find("| flat | efficient | 2 | 100 % | 110.0 | 12.00 | 51.0 | 1 (1) | 0.275 |") !=
         std::string::npos);
-  // each run with its goal distance and pose error (end / largest)
-  CHECK(md.find("| 1 | 0 | 0 | 1.25 | 0.50 / 0.75 |") != std::string::npos);
+  // each run with its hazards, switches, guard holds, skips, goal distance and pose error
+  // (end / largest)
+  CHECK(md.find("| 1 | 0 | 0 | 0 | 1.25 | 0.50 / 0.75 |") != std::string::npos);
   CHECK(fs::exists(out / "modes.csv"));
   // the trajectory plot colours the path by mode: efficient green pixels exist
   const Image8 traj = ReadImage((out / plots[0]).string());
