@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <optional>
 
 #include "nav/validate.h"
@@ -15,6 +16,7 @@ void ScanRegistrationParams::Validate() const {
   nav::CheckRange("max_variance_m2", max_variance_m2, 1e-12, 1.0);
   nav::CheckRange("inlier_m", inlier_m, 1e-4, 2.0);
   nav::CheckRange("max_step_m", max_step_m, 1e-4, 10.0);
+  nav::CheckRange("max_slope_deg", max_slope_deg, 1e-3, 89.9);
   nav::CheckRange("huber_m", huber_m, 1e-5, 1.0);
   nav::CheckRange("point_sigma_m", point_sigma_m, 1e-5, 1.0);
   nav::CheckRange("min_points", min_points, 3, 1000000);
@@ -52,9 +54,10 @@ struct Surface {
 };
 
 // The map's surface at (x, y): bilinear between the four cell centres around it, all of which
-// must be known at least max_var well and span at most max_step in height.
+// must be known at least max_var well and span at most max_step in height beyond the ground's
+// own rise, on ground no steeper than max_gradient.
 std::optional<Surface> SurfaceAt(const ElevationMap& map, double x, double y, double max_var,
-                                 double max_step) {
+                                 double max_step, double max_gradient) {
   const double res = map.params().resolution_m;
   const double u = x / res - 0.5, v = y / res - 0.5;
   const double fu = std::floor(u), fv = std::floor(v);
@@ -69,9 +72,23 @@ std::optional<Surface> SurfaceAt(const ElevationMap& map, double x, double y, do
       z[dj][di] = c->height_m;
       var = std::max(var, static_cast<double>(c->variance_m2));
     }
+  // an edge: the patch spans more height than the ground's own rise across it, the rise taken
+  // from the gradient over the 4 × 4 cells around it (an edge inside the patch barely tilts
+  // that); or the ground there is steeper than any the rover drives
+  double gx = 0.0, gy = 0.0;
+  const auto mean2 = [&](long x0, long y0, long x1, long y1) -> std::optional<double> {
+    const auto c0 = map.CellAt(x0, y0), c1 = map.CellAt(x1, y1);
+    if (!c0 || !c1) return std::nullopt;
+    return 0.5 * (c0->height_m + c1->height_m);
+  };
+  const auto west = mean2(i - 1, j, i - 1, j + 1), east = mean2(i + 2, j, i + 2, j + 1);
+  const auto south = mean2(i, j - 1, i + 1, j - 1), north = mean2(i, j + 2, i + 1, j + 2);
+  if (west && east) gx = (*east - *west) / (3.0 * res);
+  if (south && north) gy = (*north - *south) / (3.0 * res);
+  if (gx * gx + gy * gy > max_gradient * max_gradient) return std::nullopt;
   const double lo = std::min({z[0][0], z[0][1], z[1][0], z[1][1]});
   const double hi = std::max({z[0][0], z[0][1], z[1][0], z[1][1]});
-  if (hi - lo > max_step) return std::nullopt;
+  if (hi - lo - res * (std::abs(gx) + std::abs(gy)) > max_step) return std::nullopt;
   Surface s;
   s.variance = var;
   s.h = (1 - b) * ((1 - a) * z[0][0] + a * z[0][1]) + b * ((1 - a) * z[1][0] + a * z[1][1]);
@@ -96,12 +113,14 @@ Normal Accumulate(const ElevationMap& map, const std::vector<Eigen::Vector3f>& p
   Normal n;
   const Eigen::Matrix3d R = Rotation(theta.tail<3>());
   const Eigen::Vector3d t = theta.head<3>();
+  const double max_gradient = std::tan(p.max_slope_deg * std::numbers::pi / 180.0);
   for (std::size_t k = 0; k < points.size(); k += stride) {
     const Eigen::Vector3d pt = points[k].cast<double>();
     if (!pt.allFinite()) continue;
     const Eigen::Vector3d q = R * (pt - c);
     const Eigen::Vector3d moved = c + q + t;
-    const auto s = SurfaceAt(map, moved.x(), moved.y(), p.max_variance_m2, p.max_step_m);
+    const auto s = SurfaceAt(map, moved.x(), moved.y(), p.max_variance_m2, p.max_step_m,
+                             max_gradient);
     if (!s) continue;
     const double r = moved.z() - s->h;
     if (std::abs(r) > p.inlier_m) continue;

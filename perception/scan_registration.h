@@ -43,11 +43,20 @@ struct ScanRegistrationParams {
   int max_iterations{10};     ///< Gauss–Newton iterations, 1..100
   double max_variance_m2{4e-4};  ///< only map cells known at least this well match, (0, 1] m²
   double inlier_m{0.08};      ///< points farther off the surface than this do not match, (0, 2] m
-  /// A point whose four surrounding cells span more height than this lies on an edge (a rock's
-  /// side, a step): its height depends on where the sensor saw the edge from, so it does not
-  /// match, (0, 10] m. `rover bench pose` (challenging, 2 seeds, 80 m): 0.05 leaves 0.09 m of
-  /// drift per 100 m, 0.1 leaves 0.67 m
+  /// A point whose four surrounding cells span more height than the ground's own rise across
+  /// them by more than this lies on an edge (a rock's side, a step): its height depends on where
+  /// the sensor saw the edge from, so it does not match, (0, 10] m. The rise comes from the
+  /// gradient over the 4 × 4 cells around the patch, which an edge inside the patch barely
+  /// tilts. The raw span holds the rise too, 0.06 m over a 0.1 m patch on a 23° slope falling
+  /// diagonally: a raw-span test left a rover climbing such a slope without a point to match,
+  /// just where its wheels slip (challenging conservative seed 3, Gale multi seed 8).
   double max_step_m{0.05};
+  /// A point on a patch steeper than this lies on a rock's side, (0, 90) degrees: the steepest
+  /// ground the rover drives (RoverLimits::max_slope_deg). `rover bench pose --seeds 3`, drift
+  /// with the fixes per 100 m, rocky / challenging / Gale: the 0.05 m span test 0.51 / 0.11 /
+  /// 0.31 m; twist and 25° 0.26 / 0.10 / 0.18 m; 30° 0.17 / 0.16 / 0.14 m; 35° 0.10 / 0.26 /
+  /// 0.13 m.
+  double max_slope_deg{25.0};
   double huber_m{0.015};      ///< residuals beyond this weigh as |r| (Huber), (0, 1] m
   /// σ of one matched point's height residual (sensor noise, interpolation, the correlation of
   /// neighbouring points), added to its cell's variance: weighs the scan against the prior,
@@ -84,6 +93,7 @@ struct ScanRegistrationParams {
     a->Visit("max_variance_m2", &max_variance_m2);
     a->Visit("inlier_m", &inlier_m);
     a->Visit("max_step_m", &max_step_m);
+    a->Visit("max_slope_deg", &max_slope_deg);
     a->Visit("huber_m", &huber_m);
     a->Visit("point_sigma_m", &point_sigma_m);
     a->Visit("min_points", &min_points);

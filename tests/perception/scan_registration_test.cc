@@ -71,6 +71,7 @@ TEST_CASE("A scan over rocks placed with a 14 cm, 0.6 degree odometry error is l
   p.odometry_sigma_min_m = 0.2;  // a prior loose enough not to hold the solution back
   p.yaw_sigma_rad = 0.05;
   p.max_step_m = 1.0;  // exact data: the rocks' edges are where the map has them
+  p.max_slope_deg = 89.0;  // and their flanks
   const ScanRegistration r = RegisterScan(map, Believed(truth, E), {0.0, 0.0, 0.5}, 0.0, p);
   REQUIRE(r.accepted);
   CHECK(r.reason.empty());
@@ -79,6 +80,34 @@ TEST_CASE("A scan over rocks placed with a 14 cm, 0.6 degree odometry error is l
   CHECK(r.rms_after_m < 0.2 * r.rms_before_m);
   CHECK(r.points_used >= p.min_points);
   CHECK(r.iterations >= 2);
+}
+
+TEST_CASE("On a 23 degree slope falling diagonally the ground still matches and lays the scan back") {
+  // the slope's own rise over a 0.1 m patch is 0.06 m: a height-span edge test of 0.05 m
+  // refused every ground point there
+  SyntheticTerrain t = RockyGround();
+  t.gx = 0.3;
+  t.gy = 0.3;  // |gradient| 0.42: 23 degrees, steepest along the diagonal
+  const ElevationMap map = MapOf(t);
+  const auto truth = SampleGrid(t, {-5.013, -5.027}, {5.0, 5.0}, 0.07);
+  const Eigen::Isometry3d E = OdometryError(0.10, -0.06, 0.02, 0.005);
+  ScanRegistrationParams p;
+  p.odometry_sigma_min_m = 0.2;
+  p.yaw_sigma_rad = 0.05;
+  const ScanRegistration r = RegisterScan(map, Believed(truth, E), {0.0, 0.0, 0.5}, 0.0, p);
+  REQUIRE(r.accepted);
+  CHECK(ResidualError(r, E) < 0.02);
+  // most of the scan is ground, and it counts (the rocks' sides do not)
+  CHECK(r.points_used > static_cast<int>(0.5 * std::min<std::size_t>(truth.size(), p.max_points)));
+
+  // ground steeper than max_slope_deg is a rock's side: nothing matches, the fix is refused
+  SyntheticTerrain steep;
+  steep.gx = steep.gy = 0.62;  // 41 degrees
+  const ElevationMap steep_map = MapOf(steep);
+  const auto steep_scan = SampleGrid(steep, {-5.013, -5.027}, {5.0, 5.0}, 0.07);
+  const ScanRegistration refused = RegisterScan(steep_map, steep_scan, {0.0, 0.0, 0.5}, 0.0, p);
+  CHECK_FALSE(refused.accepted);
+  CHECK(refused.points_used < p.min_points);
 }
 
 TEST_CASE("On a level plane the fix corrects the height and keeps the odometry's horizontal position") {
@@ -109,6 +138,7 @@ TEST_CASE("A rock the map has not seen yet does not pull the fix") {
   p.odometry_sigma_min_m = 0.2;
   p.yaw_sigma_rad = 0.05;
   p.max_step_m = 1.0;  // exact data: the rocks' edges are where the map has them
+  p.max_slope_deg = 89.0;  // and their flanks
   const ScanRegistration r = RegisterScan(map, Believed(truth, E), {0.0, 0.0, 0.5}, 0.0, p);
   REQUIRE(r.accepted);
   CHECK(ResidualError(r, E) < 0.01);

@@ -179,6 +179,7 @@ TEST_CASE("the safe mode corrects its pose from its lidar scans and ends nearer 
   CHECK(odometry.success);
   CHECK(odometry.pose_fixes == 0);
   CHECK(fixed.pose_fixes >= 0.8 * (fixed.time_s - 2.0));  // a scan a second
-  // 4.6 cm against 26 cm over 28 m
-  CHECK(fixed.pose_error_max_m < 0.25 * odometry.pose_error_max_m);
+  // 6.9 cm against 26 cm over 28 m (4.6 cm when the edge test took the patches' raw height
+  // span, which refused the ground of every slope over 20 degrees: perception/scan_registration.h)
+  CHECK(fixed.pose_error_max_m < 0.3 * odometry.pose_error_max_m);
 }
