@@ -16,8 +16,8 @@
 #include <utility>
 #include <vector>
 
-#include "nav/mode.h"
 #include "nav/efficient_guard.h"
+#include "nav/mode.h"
 #include "nav/route_view.h"
 #include "nav/terrain_class.h"
 

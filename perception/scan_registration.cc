@@ -175,6 +175,7 @@ ScanRegistration RegisterScan(const ElevationMap& map, const std::vector<Eigen::
   out.points_used = n.used;
   out.rms_after_m = n.w > 0 ? std::sqrt(n.wr2 / n.w) : 0.0;
   out.information = n.H + prior;
+  out.prior_information = prior;
   out.correction.translation_m = theta.head<3>();
   out.correction.rotation_rad = theta.tail<3>();
   if (n.used < p.min_points) {

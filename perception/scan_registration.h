@@ -125,6 +125,8 @@ struct ScanRegistration {
   PoseCorrection correction;
   /// Posterior information (inverse covariance) of θ = (t, ω), prior included.
   Eigen::Matrix<double, 6, 6> information{Eigen::Matrix<double, 6, 6>::Zero()};
+  /// The odometry prior's information alone (diagonal).
+  Eigen::Matrix<double, 6, 6> prior_information{Eigen::Matrix<double, 6, 6>::Zero()};
   int points_used{0};       ///< matched points at the last iteration
   int iterations{0};
   double rms_before_m{0.0};  ///< weighted residual RMS of the matched points at θ = 0

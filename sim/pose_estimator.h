@@ -53,11 +53,16 @@ class PoseEstimator {
   /// Takes a pose fix (a map registration, visual odometry): the estimated pose becomes
   /// T_W * X_WR, T_W a world-frame correction; velocity and distance are unchanged.
   void Correct(const Eigen::Isometry3d& T_W);
+  /// The factor the wheels' velocity is multiplied by from now on (a scale learned from the
+  /// fixes, perception/odometry_scale.h); 1 at the start. @pre > 0.
+  void SetOdometryScale(double scale) { scale_ = scale; }
+  double odometry_scale() const { return scale_; }
 
  private:
   RoverModel model_;
   double gravity_mps2_;
   double radius_m_;  // the radius the odometry believes
+  double scale_{1.0};  // the learned factor on the wheels' velocity
   PoseEstimate estimate_;
   Eigen::Vector3d v_smooth_R_{0, 0, 0};  // odometry velocity low-passed (τ = 0.3 s)
 };

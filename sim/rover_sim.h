@@ -61,6 +61,9 @@ class RoverSim {
   const PoseEstimate& estimate() const { return estimator_.estimate(); }
   /// A pose fix from outside the simulator (map registration): see PoseEstimator::Correct.
   void CorrectEstimate(const Eigen::Isometry3d& T_W) { estimator_.Correct(T_W); }
+  /// The odometry's learned scale: see PoseEstimator::SetOdometryScale.
+  void SetOdometryScale(double scale) { estimator_.SetOdometryScale(scale); }
+  double odometry_scale() const { return estimator_.odometry_scale(); }
   const ImuSample& last_imu() const { return last_imu_; }
   const SafetyMonitor& safety() const { return safety_; }
   const EnergyMeter& energy() const { return energy_; }

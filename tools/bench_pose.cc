@@ -33,15 +33,23 @@ namespace {
 
 struct PassResult {
   double distance_m{0}, final_error_m{0}, max_error_m{0}, heading_err_deg{0};
+  double scale_pct{0};      // the odometry's learned scale − 1, %
+  double raw_scale_pct{0};  // the wheels' true / read distance − 1 over the weave, %
+  double blind_m{0}, blind_error_m{0};  // the blind leg's distance and the error it added
   int fixes{0}, refused{0};
   double fix_ms{0};  // mean wall time of one registration
   bool stuck{false};
   bool left_scene{false};  // stopped at the scene's edge before the time was up
 };
 
+// fixes: take the scan fixes; learn: and the odometry's scale from them (perception/
+// odometry_scale.h); then, for blind_s > 0, drive straight on at blind_speed without fixes, as
+// the efficient mode does
 PassResult DrivePass(const sim::TerrainModel& terrain, const sim::RoverModel& model,
-                     std::uint64_t seed, double seconds, double speed, bool fixes, bool lidar,
-                     const perception::ScanRegistrationParams& reg_params) {
+                     std::uint64_t seed, double seconds, double speed, bool fixes, bool learn,
+                     bool lidar, const perception::ScanRegistrationParams& reg_params,
+                     double blind_s, double blind_speed) {
+  perception::OdometryScale scale;
   sim::RoverSimParams sp;
   sp.seed = seed;
   sim::RoverSim rsim(terrain, model, sp, terrain.spec.start);
@@ -86,7 +94,8 @@ PassResult DrivePass(const sim::TerrainModel& terrain, const sim::RoverModel& mo
       const auto t0 = std::chrono::steady_clock::now();
       const auto reg =
           FixPoseAndFuse(&map, HitPoints(cloud), truth.X_WR.inverse() * cloud.X_WL,
-                         rsim.estimate(), fixes ? &rsim : nullptr, reg_params);
+                         rsim.estimate(), fixes ? &rsim : nullptr, reg_params, nullptr,
+                         learn ? &scale : nullptr);
       if (fixes)
         fix_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (reg) ++(reg->accepted ? r.fixes : r.refused);
@@ -94,6 +103,28 @@ PassResult DrivePass(const sim::TerrainModel& terrain, const sim::RoverModel& mo
     const double err = (rsim.estimate().X_WR.translation() - truth.X_WR.translation()).head<2>().norm();
     r.max_error_m = std::max(r.max_error_m, err);
     r.final_error_m = err;
+  }
+  r.scale_pct = 100.0 * (rsim.odometry_scale() - 1.0);
+  r.raw_scale_pct =
+      100.0 * (r.distance_m * rsim.odometry_scale() / std::max(rsim.estimate().distance_m, 1e-9) -
+               1.0);
+  if (blind_s > 0.0 && !r.left_scene) {
+    const auto error = [&] {
+      return Eigen::Vector2d((rsim.estimate().X_WR.translation() - rsim.truth().X_WR.translation()).head<2>());
+    };
+    const Eigen::Vector2d e0 = error();
+    const double t_blind_end = rsim.time_s() + blind_s;
+    while (rsim.time_s() < t_blind_end) {
+      rsim.SetCommand({blind_speed, 0.0});
+      if (rsim.StepTo(rsim.time_s() + 0.1) != sim::StepStatus::kOk) break;
+      const Eigen::Vector2d p = rsim.truth().X_WR.translation().head<2>();
+      const double x_max = terrain.grid.size_x * terrain.grid.resolution_m;
+      const double y_max = terrain.grid.size_y * terrain.grid.resolution_m;
+      if (p.x() < 3.0 || p.y() < 3.0 || p.x() > x_max - 3.0 || p.y() > y_max - 3.0) break;
+      r.blind_m += (p - last).norm();
+      last = p;
+    }
+    r.blind_error_m = (error() - e0).norm();
   }
   const double dyaw = rsim.estimate().yaw_rad() - rsim.truth().yaw_rad();
   r.heading_err_deg = std::abs(std::atan2(std::sin(dyaw), std::cos(dyaw))) * 180.0 / M_PI;
@@ -107,11 +138,13 @@ PassResult DrivePass(const sim::TerrainModel& terrain, const sim::RoverModel& mo
 
 int BenchPose(const std::vector<std::string>& args) {
   const ParsedArgs a =
-      ParseArgs(args, {{"--scenes"}, {"--seeds"}, {"--seconds"}, {"--speed"}, {"--sensor"}, {"--registration"}, {"--json"}});
+      ParseArgs(args, {{"--scenes"}, {"--seeds"}, {"--seconds"}, {"--speed"}, {"--sensor"},
+                       {"--registration"}, {"--blind-seconds"}, {"--blind-speed"}, {"--json"}});
   if (a.help()) {
     std::printf(
         "usage: rover bench pose [--scenes A,B,...] [--seeds N] [--seconds S] [--speed V]\n"
-        "                        [--sensor depth|lidar] [--registration FILE] [--json FILE]\n\n"
+        "                        [--sensor depth|lidar] [--registration FILE]\n"
+        "                        [--blind-seconds B] [--blind-speed V2] [--json FILE]\n\n"
         "Localisation drift: the rover weaves open loop (V m/s, default 0.3, ±0.1 rad/s) for S\n"
         "simulated seconds (default 300) from each scene's start (default rocky,challenging),\n"
         "depth scans at 0.5 Hz (the conservative mode's; --sensor lidar: lidar scans at 1 Hz,\n"
@@ -119,7 +152,12 @@ int BenchPose(const std::vector<std::string>& args) {
         "once taking the scan-to-map fixes. Prints |estimated - true| position at the end and\n"
         "its maximum, per 100 m driven, the heading error, the fixes taken and refused and the\n"
         "time of one registration, averaged over seeds 1..N (default 2). --registration FILE:\n"
-        "the registration parameters (JSON, the runner config's \"registration\" object).\n\n"
+        "the registration parameters (JSON, the runner config's \"registration\" object).\n"
+        "Three passes: odometry alone; the fixes; the fixes with the odometry's scale learned\n"
+        "from them (perception/odometry_scale.h; \"scale %\": the learned factor - 1, and for\n"
+        "the odometry pass the wheels' true / read distance - 1). Then each pass drives B s\n"
+        "(default 30) straight on at V2 m/s (default 2) without fixes, as the efficient mode\n"
+        "does: \"blind m/100 m\" is the error that leg added, per 100 m of it.\n\n"
         "example:\n  rover bench pose --scenes challenging --seeds 3 --json /tmp/bench_pose.json\n");
     return kExitOk;
   }
@@ -134,6 +172,10 @@ int BenchPose(const std::vector<std::string>& args) {
   const bool lidar = sensor == "lidar";
   const double speed = a.GetDouble("--speed", 0.3);
   if (!(speed > 0.0 && speed <= 2.0)) throw UsageError("--speed: must be in (0, 2] m/s");
+  const double blind_s = a.GetDouble("--blind-seconds", 30.0);
+  if (!(blind_s >= 0.0 && blind_s <= 3600.0)) throw UsageError("--blind-seconds: must be in [0, 3600]");
+  const double blind_speed = a.GetDouble("--blind-speed", 2.0);
+  if (!(blind_speed > 0.0 && blind_speed <= 5.0)) throw UsageError("--blind-speed: must be in (0, 5] m/s");
   const sim::RoverModel model = LoadRoverModel("default");
   const perception::ScanRegistrationParams reg_params =
       a.Get("--registration")
@@ -143,17 +185,22 @@ int BenchPose(const std::vector<std::string>& args) {
   nlohmann::json rows = nlohmann::json::array();
   std::printf("pose drift, %s scans, %.2f m/s weaving for %.0f s, seeds 1..%d (mean over seeds):\n",
               sensor.c_str(), speed, seconds, seeds);
-  std::printf("  %-14s %-10s %9s %16s %14s %12s %7s %8s %9s\n", "scene", "pose", "driven m",
-              "final m/100 m", "max m/100 m", "heading deg", "fixes", "refused", "ms/fix");
+  std::printf("  %-14s %-12s %9s %14s %12s %12s %6s %8s %7s %8s %14s\n", "scene", "pose",
+              "driven m", "final m/100 m", "max m/100 m", "heading deg", "fixes", "refused",
+              "ms/fix", "scale %", "blind m/100 m");
   for (const std::string& scene : scenes) {
     const sim::TerrainModel terrain = LoadTerrain(scene);
-    for (const bool fixes : {false, true}) {
+    for (const int pass : {0, 1, 2}) {
+      const bool fixes = pass >= 1, learn = pass == 2;
       PassResult mean;
       int stuck = 0, edge = 0;
       for (int seed = 1; seed <= seeds; ++seed) {
         const PassResult r = DrivePass(terrain, model, static_cast<std::uint64_t>(seed), seconds,
-                                       speed, fixes, lidar, reg_params);
+                                       speed, fixes, learn, lidar, reg_params, blind_s, blind_speed);
         const double per100 = 100.0 / std::max(r.distance_m, 1.0);
+        mean.scale_pct += (learn ? r.scale_pct : r.raw_scale_pct) / seeds;
+        mean.blind_m += r.blind_m / seeds;
+        mean.blind_error_m += r.blind_error_m * 100.0 / std::max(r.blind_m, 1.0) / seeds;
         mean.distance_m += r.distance_m / seeds;
         mean.final_error_m += r.final_error_m * per100 / seeds;
         mean.max_error_m += r.max_error_m * per100 / seeds;
@@ -164,15 +211,21 @@ int BenchPose(const std::vector<std::string>& args) {
         stuck += r.stuck ? 1 : 0;
         edge += r.left_scene ? 1 : 0;
       }
-      const char* pose = fixes ? "scan fixes" : "odometry";
-      std::printf("  %-14s %-10s %9.1f %16.3f %14.3f %12.3f %7d %8d %9.2f%s\n", scene.c_str(),
-                  pose, mean.distance_m, mean.final_error_m, mean.max_error_m,
-                  mean.heading_err_deg, mean.fixes, mean.refused, mean.fix_ms,
+      const char* pose = learn ? "fixes+scale" : fixes ? "scan fixes" : "odometry";
+      char blind[32] = "-";
+      if (blind_s > 0.0) std::snprintf(blind, sizeof blind, "%.3f", mean.blind_error_m);
+      std::printf("  %-14s %-12s %9.1f %14.3f %12.3f %12.3f %6d %8d %7.2f %+8.2f %14s%s\n",
+                  scene.c_str(), pose, mean.distance_m, mean.final_error_m, mean.max_error_m,
+                  mean.heading_err_deg, mean.fixes, mean.refused, mean.fix_ms, mean.scale_pct,
+                  blind,
                   stuck ? "  (a seed drove under half its distance)"
                   : edge ? "  (a seed reached the scene's edge early)"
                          : "");
       rows.push_back({{"scene", scene},
-                      {"pose", fixes ? "scan_fixes" : "odometry"},
+                      {"pose", learn ? "scan_fixes_scale" : fixes ? "scan_fixes" : "odometry"},
+                      {"scale_pct", mean.scale_pct},
+                      {"blind_m", mean.blind_m},
+                      {"blind_error_per_100m_m", mean.blind_error_m},
                       {"driven_m", mean.distance_m},
                       {"final_error_per_100m_m", mean.final_error_m},
                       {"max_error_per_100m_m", mean.max_error_m},

@@ -85,6 +85,7 @@ struct RunConfig {
   perception::ElevationMapParams elevation_map;
   perception::TraversabilityCostParams cost;
   perception::ScanRegistrationParams registration;
+  perception::OdometryScaleParams odometry_scale;
 
   template <class A>
   void Serialize(A* a) {
@@ -94,6 +95,7 @@ struct RunConfig {
     a->Visit("elevation_map", &elevation_map);
     a->Visit("cost", &cost);
     a->Visit("registration", &registration);
+    a->Visit("odometry_scale", &odometry_scale);
   }
   void Validate() const {
     nav::ValidateNested("runner", runner);
@@ -102,6 +104,7 @@ struct RunConfig {
     nav::ValidateNested("elevation_map", elevation_map);
     nav::ValidateNested("cost", cost);
     nav::ValidateNested("registration", registration);
+    nav::ValidateNested("odometry_scale", odometry_scale);
   }
 };
 
@@ -383,13 +386,16 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
   FixMap fix_map(cfg.elevation_map);
   // est is the estimator's own estimate (unless --pose truth): a fix corrects it in place
   sim::RoverSim* const fix_into = cfg.registration.enabled && !pose_truth ? &rsim : nullptr;
+  // the odometry's scale, learned from the fixes (perception/odometry_scale.h)
+  perception::OdometryScale odometry_scale(cfg.odometry_scale);
   // `also`: a map the scan is fused into too, at the corrected pose
   auto fix_and_fuse = [&](FixMap* map, const sim::PointCloud& cloud, const sim::RoverState& truth,
                           const sim::PoseEstimate& est,
                           perception::ElevationMap* also = nullptr) {
     const std::vector<Eigen::Vector3f> points_L = HitPoints(cloud);
     const Eigen::Isometry3d X_RL = truth.X_WR.inverse() * cloud.X_WL;
-    const auto reg = FixPoseAndFuse(map, points_L, X_RL, est, fix_into, cfg.registration, also);
+    const auto reg = FixPoseAndFuse(map, points_L, X_RL, est, fix_into, cfg.registration, also,
+                                    &odometry_scale);
     if (reg) {
       if (reg->accepted) {
         ++m.pose_fixes;
@@ -548,6 +554,8 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
     // a pose fix may have moved the estimate; the metrics compare what navigation now sees
     p_est = est.X_WR.translation().head<2>();
     m.pose_error_final_m = (p_est - p_true).norm();
+    m.odometry_scale = rsim.odometry_scale();
+    m.odometry_scale_legs = odometry_scale.legs_used();
     m.pose_error_max_m = std::max(m.pose_error_max_m, m.pose_error_final_m);
 
     // classification: requested at its rate from the camera, applied after its latency

@@ -5,15 +5,20 @@ namespace rover::tools {
 std::optional<perception::ScanRegistration> FixPoseAndFuse(
     FixMap* fix_map, const std::vector<Eigen::Vector3f>& points_L, const Eigen::Isometry3d& X_RL,
     const sim::PoseEstimate& est, sim::RoverSim* fix_into,
-    const perception::ScanRegistrationParams& params, perception::ElevationMap* also_into) {
+    const perception::ScanRegistrationParams& params, perception::ElevationMap* also_into,
+    perception::OdometryScale* scale) {
   std::optional<perception::ScanRegistration> reg;
   if (fix_into) {
     reg = perception::RegisterCloud(fix_map->map, points_L, est.X_WR * X_RL,
                                     est.X_WR.translation(),
                                     est.distance_m - fix_map->distance_at_scan_m, params,
                                     est.turned_rad - fix_map->turned_at_scan_rad);
-    if (reg->accepted)
+    if (reg->accepted) {
+      const Eigen::Vector3d p_before = est.X_WR.translation();  // est is corrected in place
       fix_into->CorrectEstimate(reg->correction.Transform());
+      if (scale && scale->Observe(p_before, *reg, fix_into->odometry_scale()))
+        fix_into->SetOdometryScale(scale->scale());
+    }
     else if (reg->points_used == 0)
       reg.reset();  // nothing to match yet: no refusal
   }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "perception/elevation_map.h"
+#include "perception/odometry_scale.h"
 #include "perception/scan_registration.h"
 #include "sim/rover_sim.h"
 
@@ -29,12 +30,14 @@ struct FixMap {
 /// is fix_into->estimate() (corrected in place) or, with fix_into null, a pose taken as given
 /// (no fix: the fixes are off, or navigation runs on the true pose); `also_into`, when given,
 /// takes the scan at the same corrected pose (a map that does not take part in the fixes).
+/// `scale`, when given with fix_into, learns the odometry's scale from the accepted fixes and
+/// sets it on fix_into (perception/odometry_scale.h).
 /// Returns the registration, or std::nullopt when none was tried or the map had no cell under
 /// the scan (the first scan).
 std::optional<perception::ScanRegistration> FixPoseAndFuse(
     FixMap* fix_map, const std::vector<Eigen::Vector3f>& points_L, const Eigen::Isometry3d& X_RL,
     const sim::PoseEstimate& est, sim::RoverSim* fix_into,
     const perception::ScanRegistrationParams& params,
-    perception::ElevationMap* also_into = nullptr);
+    perception::ElevationMap* also_into = nullptr, perception::OdometryScale* scale = nullptr);
 
 }  // namespace rover::tools

@@ -107,6 +107,10 @@ struct RunMetrics {
   int pose_fixes{0};             ///< scan-to-map registrations taken (perception/scan_registration.h)
   int pose_fixes_refused{0};     ///< registrations refused (too few points, too large, misfit)
   double pose_fix_total_m{0.0};  ///< sum of the horizontal corrections taken
+  /// The odometry's scale learned from the fixes at the end (perception/odometry_scale.h), and
+  /// the legs between fixes it was learned from.
+  double odometry_scale{1.0};
+  int odometry_scale_legs{0};
   double pose_error_max_m{0.0};  ///< largest |estimated − true| position over the run
   double pose_error_final_m{0.0};
   // classification
@@ -151,6 +155,8 @@ struct RunMetrics {
     a->Visit("pose_fixes", &pose_fixes);
     a->Visit("pose_fixes_refused", &pose_fixes_refused);
     a->Visit("pose_fix_total_m", &pose_fix_total_m);
+    a->Visit("odometry_scale", &odometry_scale);
+    a->Visit("odometry_scale_legs", &odometry_scale_legs);
     a->Visit("pose_error_max_m", &pose_error_max_m);
     a->Visit("pose_error_final_m", &pose_error_final_m);
     a->Visit("classifier_calls", &classifier_calls);
