@@ -23,7 +23,10 @@
 namespace rover::perception {
 
 struct OdometryScaleParams {
-  bool enabled{true};
+  /// Off by default: it halves the multi-mode's final pose error (see README), but Table II's
+  /// challenging scene then met rock 407, under a waypoint, in 3 of 10 map-based runs (none
+  /// without it); until that is understood the estimator keeps the wheels' own scale.
+  bool enabled{false};
   /// The prior: this many metres' worth of legs at scale 1, (0, 1e4] m.
   double prior_m{20.0};
   double max_abs{0.05};   ///< the learned factor stays within 1 ± this, (0, 0.5]

@@ -44,7 +44,8 @@ void PoseEstimator::Update(const ImuSample& imu, const WheelEncoders& encoders, 
     v_R += spin * radius_m_ *
            Eigen::Vector3d(std::cos(encoders.steer_rad[i]), std::sin(encoders.steer_rad[i]), 0.0);
   }
-  v_R *= scale_ / RoverModel::kNumWheels;
+  v_R /= RoverModel::kNumWheels;
+  if (scale_ != 1.0) v_R *= scale_;
   estimate_.v_R_mps = v_R;
   // attitude: gyro integration (body rates), then a small pull of roll/pitch toward gravity. The
   // accelerometer measures gravity's reaction plus the rover's own acceleration: on Mars a

@@ -49,7 +49,9 @@ PassResult DrivePass(const sim::TerrainModel& terrain, const sim::RoverModel& mo
                      std::uint64_t seed, double seconds, double speed, bool fixes, bool learn,
                      bool lidar, const perception::ScanRegistrationParams& reg_params,
                      double blind_s, double blind_speed) {
-  perception::OdometryScale scale;
+  perception::OdometryScaleParams scale_params;
+  scale_params.enabled = true;  // the third pass learns it whatever the runner's default
+  perception::OdometryScale scale(scale_params);
   sim::RoverSimParams sp;
   sp.seed = seed;
   sim::RoverSim rsim(terrain, model, sp, terrain.spec.start);
@@ -157,7 +159,8 @@ int BenchPose(const std::vector<std::string>& args) {
         "from them (perception/odometry_scale.h; \"scale %\": the learned factor - 1, and for\n"
         "the odometry pass the wheels' true / read distance - 1). Then each pass drives B s\n"
         "(default 30) straight on at V2 m/s (default 2) without fixes, as the efficient mode\n"
-        "does: \"blind m/100 m\" is the error that leg added, per 100 m of it.\n\n"
+        "does: \"blind m/100 m\" is the error that leg added, per 100 m of it (over the\n"
+        "seeds that did not end at the scene's edge).\n\n"
         "example:\n  rover bench pose --scenes challenging --seeds 3 --json /tmp/bench_pose.json\n");
     return kExitOk;
   }
@@ -193,14 +196,17 @@ int BenchPose(const std::vector<std::string>& args) {
     for (const int pass : {0, 1, 2}) {
       const bool fixes = pass >= 1, learn = pass == 2;
       PassResult mean;
-      int stuck = 0, edge = 0;
+      int stuck = 0, edge = 0, blind_seeds = 0;
       for (int seed = 1; seed <= seeds; ++seed) {
         const PassResult r = DrivePass(terrain, model, static_cast<std::uint64_t>(seed), seconds,
                                        speed, fixes, learn, lidar, reg_params, blind_s, blind_speed);
         const double per100 = 100.0 / std::max(r.distance_m, 1.0);
         mean.scale_pct += (learn ? r.scale_pct : r.raw_scale_pct) / seeds;
-        mean.blind_m += r.blind_m / seeds;
-        mean.blind_error_m += r.blind_error_m * 100.0 / std::max(r.blind_m, 1.0) / seeds;
+        if (r.blind_m >= 1.0) {  // a seed at the scene's edge drives no blind leg
+          mean.blind_m += r.blind_m;
+          mean.blind_error_m += r.blind_error_m * 100.0 / r.blind_m;
+          ++blind_seeds;
+        }
         mean.distance_m += r.distance_m / seeds;
         mean.final_error_m += r.final_error_m * per100 / seeds;
         mean.max_error_m += r.max_error_m * per100 / seeds;
@@ -211,9 +217,13 @@ int BenchPose(const std::vector<std::string>& args) {
         stuck += r.stuck ? 1 : 0;
         edge += r.left_scene ? 1 : 0;
       }
+      if (blind_seeds > 0) {
+        mean.blind_m /= blind_seeds;
+        mean.blind_error_m /= blind_seeds;
+      }
       const char* pose = learn ? "fixes+scale" : fixes ? "scan fixes" : "odometry";
       char blind[32] = "-";
-      if (blind_s > 0.0) std::snprintf(blind, sizeof blind, "%.3f", mean.blind_error_m);
+      if (blind_seeds > 0) std::snprintf(blind, sizeof blind, "%.3f", mean.blind_error_m);
       std::printf("  %-14s %-12s %9.1f %14.3f %12.3f %12.3f %6d %8d %7.2f %+8.2f %14s%s\n",
                   scene.c_str(), pose, mean.distance_m, mean.final_error_m, mean.max_error_m,
                   mean.heading_err_deg, mean.fixes, mean.refused, mean.fix_ms, mean.scale_pct,

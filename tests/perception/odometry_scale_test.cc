@@ -20,6 +20,12 @@ ScanRegistration Fix(const Eigen::Vector3d& p_W, const Eigen::Vector3d& shift) {
   return r;
 }
 
+OdometryScaleParams On() {
+  OdometryScaleParams p;
+  p.enabled = true;
+  return p;
+}
+
 // drives `legs` legs of `leg_m` true metres along a heading, the wheels reading `read` × the
 // truth, each fix putting the estimate back on the truth; the scale learned is applied at once
 double Drive(OdometryScale* scale, int legs, double leg_m, double read, double heading = 0.3) {
@@ -39,22 +45,22 @@ double Drive(OdometryScale* scale, int legs, double leg_m, double read, double h
 }  // namespace
 
 TEST_CASE("Wheels reading 2 % too much: the learned scale is the ratio of totals, tending to 1/1.02") {
-  OdometryScale scale;  // prior 20 m at scale 1
+  OdometryScale scale(On());  // prior 20 m at scale 1
   const double after100 = Drive(&scale, 100, 0.6, 1.02);
   // Σ raw = 100 · 0.612 m, Σ excess = 100 · (0.6 − 0.612) m
   CHECK(after100 == doctest::Approx(1.0 - 1.2 / (61.2 + 20.0)).epsilon(1e-9));
   CHECK(scale.legs_used() == 100);
-  OdometryScale longer;
+  OdometryScale longer(On());
   CHECK(Drive(&longer, 5000, 0.6, 1.02) == doctest::Approx(1.0 / 1.02).epsilon(2e-4));
   // wheels reading true learn nothing; reading short, a factor above 1
-  OdometryScale exact;
+  OdometryScale exact(On());
   CHECK(Drive(&exact, 200, 0.6, 1.0) == doctest::Approx(1.0).epsilon(1e-12));
-  OdometryScale shortread;
+  OdometryScale shortread(On());
   CHECK(Drive(&shortread, 5000, 0.6, 0.99) > 1.009);
 }
 
 TEST_CASE("Refused fixes, short and long legs do not count; the factor stays within max_abs") {
-  OdometryScale scale;
+  OdometryScale scale(On());
   const Eigen::Vector3d p(0, 0, 0);
   ScanRegistration refused = Fix(p, {0.01, 0, 0});
   refused.accepted = false;
@@ -70,8 +76,14 @@ TEST_CASE("Refused fixes, short and long legs do not count; the factor stays wit
   CHECK(scale.Observe({9.05, 0, 0}, Fix({9.05, 0, 0}, {0, 0, 0.2}), 1.0));
   CHECK(scale.scale() == doctest::Approx(1.0));
   // wheels reading 30 % too much: clamped at 1 − max_abs
-  OdometryScale wild;
+  OdometryScale wild(On());
   CHECK(Drive(&wild, 2000, 0.6, 1.3) == doctest::Approx(0.95));
+}
+
+TEST_CASE("Disabled (the default), the scale learns nothing") {
+  OdometryScale off;
+  CHECK(Drive(&off, 500, 0.6, 1.02) == 1.0);
+  CHECK(off.legs_used() == 0);
 }
 
 TEST_CASE("OdometryScaleParams::Validate names the bad field") {
