@@ -146,7 +146,7 @@ class MapServer {
     return CheckPath(path_W, params_.collision_cost, params_.check_radius_m);
   }
   /// As CheckPath(), with a collision at a known cost ≥ collision_cost within radius_m of the
-  /// path (the efficient mode's guard, nav/mode_manager.h EfficientGuardParams).
+  /// path (the efficient mode's guard, nav/efficient_guard.h).
   PathCheck CheckPath(const Path2& path_W, double collision_cost, double radius_m) const;
   /// CheckPath() when at least path_check_period_s has passed since the last check (the first
   /// call is always due); a collision raises the replan signal. std::nullopt when not due.

@@ -68,6 +68,12 @@ PassResult DrivePass(const sim::TerrainModel& terrain, const sim::RoverModel& mo
   PassResult r;
   double next_scan = 0.0, fix_s = 0.0;
   Eigen::Vector2d last = rsim.truth().X_WR.translation().head<2>();
+  // a drive ends 3 m before the scene's edge (beyond it the rover falls off the terrain)
+  const double x_max = terrain.grid.size_x * terrain.grid.resolution_m;
+  const double y_max = terrain.grid.size_y * terrain.grid.resolution_m;
+  const auto near_edge = [&](const Eigen::Vector2d& p) {
+    return p.x() < 3.0 || p.y() < 3.0 || p.x() > x_max - 3.0 || p.y() > y_max - 3.0;
+  };
   rsim.StepTo(1.0);
   const double t_end = rsim.time_s() + seconds;
   while (rsim.time_s() < t_end) {
@@ -78,10 +84,7 @@ PassResult DrivePass(const sim::TerrainModel& terrain, const sim::RoverModel& mo
     if (rsim.StepTo(t + 0.1) != sim::StepStatus::kOk) break;
     const sim::RoverState& truth = rsim.truth();
     const Eigen::Vector2d p = truth.X_WR.translation().head<2>();
-    // the drive ends 3 m before the scene's edge (beyond it the rover falls off the terrain)
-    const double x_max = terrain.grid.size_x * terrain.grid.resolution_m;
-    const double y_max = terrain.grid.size_y * terrain.grid.resolution_m;
-    if (p.x() < 3.0 || p.y() < 3.0 || p.x() > x_max - 3.0 || p.y() > y_max - 3.0) {
+    if (near_edge(p)) {
       r.left_scene = true;
       break;
     }
@@ -120,9 +123,7 @@ PassResult DrivePass(const sim::TerrainModel& terrain, const sim::RoverModel& mo
       rsim.SetCommand({blind_speed, 0.0});
       if (rsim.StepTo(rsim.time_s() + 0.1) != sim::StepStatus::kOk) break;
       const Eigen::Vector2d p = rsim.truth().X_WR.translation().head<2>();
-      const double x_max = terrain.grid.size_x * terrain.grid.resolution_m;
-      const double y_max = terrain.grid.size_y * terrain.grid.resolution_m;
-      if (p.x() < 3.0 || p.y() < 3.0 || p.x() > x_max - 3.0 || p.y() > y_max - 3.0) break;
+      if (near_edge(p)) break;
       r.blind_m += (p - last).norm();
       last = p;
     }
@@ -156,7 +157,7 @@ int BenchPose(const std::vector<std::string>& args) {
         "time of one registration, averaged over seeds 1..N (default 2). --registration FILE:\n"
         "the registration parameters (JSON, the runner config's \"registration\" object).\n"
         "Three passes: odometry alone; the fixes; the fixes with the odometry's scale learned\n"
-        "from them (perception/odometry_scale.h; \"scale %\": the learned factor - 1, and for\n"
+        "from them (perception/odometry_scale.h; \"scale %%\": the learned factor - 1, and for\n"
         "the odometry pass the wheels' true / read distance - 1). Then each pass drives B s\n"
         "(default 30) straight on at V2 m/s (default 2) without fixes, as the efficient mode\n"
         "does: \"blind m/100 m\" is the error that leg added, per 100 m of it (over the\n"

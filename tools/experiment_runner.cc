@@ -407,7 +407,6 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
     return points_L;
   };
   const nav::EfficientGuardParams& guard = cfg.nav.manager.efficient_guard;
-  std::optional<double> last_guard_check_s;
   auto record_switch = [&](double t, const nav::ModeEvent& ev) {
     ++m.mode_switches;
     event(t, "mode_switch",
@@ -687,13 +686,10 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
       break;
     }
 
-    // the efficient mode's path against what the other modes mapped, at the path check's rate:
-    // a mapped rock on it hands over to the safe mode
+    // the efficient mode's path against what the other modes mapped, when the map server's
+    // path check is due: a mapped rock on it hands over to the safe mode
     if (guard.enabled && navigator.manager().mode() == nav::Mode::kEfficient &&
-        mode == nav::Mode::kEfficient &&
-        (!last_guard_check_s || t - *last_guard_check_s >=
-                                    cfg.nav.map_server.path_check_period_s - 1e-9)) {
-      last_guard_check_s = t;
+        mode == nav::Mode::kEfficient && server.PathCheckDue(t)) {
       const auto check =
           nav::CheckBlindPath(server, nav::RemainingPath(navigator.path(), p_est), guard);
       if (check.blocked) {
