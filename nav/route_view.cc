@@ -13,6 +13,8 @@ void RouteViewParams::Validate() const {
   CheckRange("near_m", near_m, 0.0, 50.0);
   CheckThat(near_m < ahead_m, "near_m", "must be < ahead_m");
   CheckRange("step_m", step_m, 0.05, 10.0);
+  CheckRange("max_pan_rad", max_pan_rad, 0.0, std::numbers::pi);
+  CheckRange("pan_margin_rad", pan_margin_rad, 0.0, 0.5);
 }
 
 Path2 RouteAhead(const Eigen::Vector2d& p_W, const std::vector<Eigen::Vector2d>& waypoints_W,
@@ -47,6 +49,38 @@ bool WedgeCoversRoute(const ViewWedge& view, const Path2& route_W, const RouteVi
     if (std::abs(off) > half_fov) return false;
   }
   return true;
+}
+
+double AimAtRoute(const Eigen::Vector2d& p_W, double body_yaw_rad, double horizontal_fov_rad,
+                  const Path2& route_W, const RouteViewParams& params) {
+  if (!params.enabled || !params.aim_camera) return 0.0;
+  const double length = PathLength(route_W);
+  // bearings off the body's heading, unwrapped along the route so that a route passing behind
+  // the rover spans more than π rather than jumping from +π to −π
+  bool any = false;
+  double prev = 0.0, lo = 0.0, hi = 0.0;
+  for (double s = params.near_m; s <= std::min(length, params.ahead_m) + 1e-9; s += params.step_m) {
+    const Eigen::Vector2d d = PointAtArcLength(route_W, s) - p_W;
+    if (d.norm() < params.near_m) continue;
+    const double raw = std::atan2(d.y(), d.x()) - body_yaw_rad;
+    const double off = any ? prev + std::remainder(raw - prev, 2.0 * std::numbers::pi)
+                           : std::remainder(raw, 2.0 * std::numbers::pi);
+    lo = any ? std::min(lo, off) : off;
+    hi = any ? std::max(hi, off) : off;
+    prev = off;
+    any = true;
+  }
+  if (!any) return 0.0;
+  const double half = std::max(0.0, 0.5 * horizontal_fov_rad - params.pan_margin_rad);
+  double pan = 0.0;
+  if (hi - lo > 2.0 * half)
+    pan = 0.5 * (lo + hi);  // wider than the view: centred
+  else if (hi > half)
+    pan = hi - half;  // just far enough left to hold its left end
+  else if (lo < -half)
+    pan = lo + half;
+  pan = std::remainder(pan, 2.0 * std::numbers::pi);
+  return std::clamp(pan, -params.max_pan_rad, params.max_pan_rad);
 }
 
 }  // namespace rover::nav

@@ -32,7 +32,7 @@ perception::RoverFacts RoverFactsFromModel(const sim::RoverModel& model) {
 }
 
 NavCamera NavCameraAt(const sim::TerrainModel& terrain, const sim::RoverModel& model, double x_m,
-                      double y_m, double yaw_rad) {
+                      double y_m, double yaw_rad, double pan_rad) {
   // the rover body on the ground under its wheels, the camera on its mast
   std::vector<Eigen::Vector2d> support;
   for (int i = 0; i < sim::RoverModel::kNumWheels; ++i)
@@ -40,7 +40,8 @@ NavCamera NavCameraAt(const sim::TerrainModel& terrain, const sim::RoverModel& m
   const Eigen::Isometry3d X_WB = sim::BodyPoseOnTerrain(terrain, x_m, y_m, yaw_rad, support);
   NavCamera cam;
   cam.X_WC = sim::CameraPoseOnBody(X_WB, model.camera.mount.p_R_m,
-                                   model.camera.mount.pitch_down_deg * kDegToRad);
+                                   model.camera.mount.pitch_down_deg * kDegToRad,
+                                   model.camera.mount.yaw_deg * kDegToRad + pan_rad);
   cam.spec.width_px = 640;
   cam.spec.height_px = 480;
   cam.spec.horizontal_fov_rad = model.camera.horizontal_fov_deg * kDegToRad;

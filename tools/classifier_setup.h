@@ -23,14 +23,15 @@ namespace rover::tools {
 /// step (the perception limit), the drive slope limit (the safety monitor's) and the camera mount.
 perception::RoverFacts RoverFactsFromModel(const sim::RoverModel& model);
 
-/// The navigation camera of a rover standing at a pose (tilted with the ground under its wheels).
+/// The navigation camera of a rover standing at a pose (tilted with the ground under its wheels),
+/// its mast head panned by pan_rad from the mount's yaw (positive to the left).
 struct NavCamera {
   Eigen::Isometry3d X_WC{Eigen::Isometry3d::Identity()};  ///< sim/render/camera.h's frame
   sim::CameraSpec spec;                                   ///< 640 × 480, the mount's FOV
   perception::CameraView view;                            ///< the same for the oracle
 };
 NavCamera NavCameraAt(const sim::TerrainModel& terrain, const sim::RoverModel& model, double x_m,
-                      double y_m, double yaw_rad);
+                      double y_m, double yaw_rad, double pan_rad = 0.0);
 
 /// The terrain as the oracle reads it: "elevation_m", "ground_class" and "rock_cover" (fraction
 /// of each cell under rock footprints, sampled 2 × 2 per cell).

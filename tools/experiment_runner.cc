@@ -6,6 +6,7 @@
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <optional>
 #include <random>
 #include <sstream>
@@ -188,6 +189,7 @@ struct PendingClassification {
   double latency_s{0.0};
   int frame{-1};
   bool view_covers_route{true};  ///< the image saw the route ahead (nav/route_view.h)
+  double pan_rad{0.0};           ///< the mast's pan from the body's heading (nav::AimAtRoute)
 };
 
 std::string Fmt(double v, int digits = 4) {
@@ -563,7 +565,18 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
       navigator.manager().NoteClassificationRequested(t);
       PendingClassification pc;
       pc.requested_s = t;
-      const NavCamera cam = NavCameraAt(terrain, model, p_true.x(), p_true.y(), truth.yaw_rad());
+      // the mast points the camera at the route ahead as navigation believes it (the estimate);
+      // the head then turns by that pan on the true body
+      const auto& rv = cfg.nav.manager.route_view;
+      const nav::Path2 route_ahead =
+          nav::RouteAhead(p_est, server.waypoints(), server.current_waypoint_index(), rv.ahead_m);
+      const Eigen::Vector2d mast_est =
+          p_est + Eigen::Rotation2Dd(est.yaw_rad()) * model.camera.mount.p_R_m.head<2>();
+      pc.pan_rad = nav::AimAtRoute(mast_est, est.yaw_rad(),
+                                   model.camera.horizontal_fov_deg * std::numbers::pi / 180.0,
+                                   route_ahead, rv);
+      const NavCamera cam =
+          NavCameraAt(terrain, model, p_true.x(), p_true.y(), truth.yaw_rad(), pc.pan_rad);
       perception::ClassifierResult result;
       const auto c0 = std::chrono::steady_clock::now();
       std::optional<sim::CameraImage> image;
@@ -595,11 +608,7 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
         wedge.p_W = p_est + (cam.view.p_WC - p_true);
         wedge.yaw_rad = est.yaw_rad() + (cam.view.yaw_rad - truth.yaw_rad());
         wedge.horizontal_fov_rad = cam.view.horizontal_fov_rad;
-        const auto& rv = cfg.nav.manager.route_view;
-        pc.view_covers_route = nav::WedgeCoversRoute(
-            wedge,
-            nav::RouteAhead(p_est, server.waypoints(), server.current_waypoint_index(), rv.ahead_m),
-            rv);
+        pc.view_covers_route = nav::WedgeCoversRoute(wedge, route_ahead, rv);
       }
       if (const auto* a = std::get_if<perception::TerrainAssessment>(&result)) {
         pc.terrain = a->terrain;
@@ -636,6 +645,7 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
       else
         body["error"] = pending->error;
       body["view_covers_route"] = pending->view_covers_route;
+      body["camera_pan_deg"] = pending->pan_rad * 180.0 / std::numbers::pi;
       if (pending->frame >= 0)
         body["frame"] = "frames/frame_" + std::to_string(pending->frame) + ".jpg";
       event(t, "classification", body);

@@ -67,11 +67,13 @@ std::optional<Eigen::Vector2d> ProjectToPixel(const CameraIntrinsics& k,
 }
 
 Eigen::Isometry3d CameraPoseOnBody(const Eigen::Isometry3d& X_WB, const Eigen::Vector3d& p_BC,
-                                   double pitch_down_rad) {
-  // optical axis: body forward tipped down by the pitch; image right = body −y
+                                   double pitch_down_rad, double pan_rad) {
+  // optical axis: body forward turned by the pan, tipped down by the pitch; image right = the
+  // panned −y (level in the body frame)
   const double c = std::cos(pitch_down_rad), s = std::sin(pitch_down_rad);
-  const Eigen::Vector3d z_B(c, 0.0, -s);       // forward, pitched down
-  const Eigen::Vector3d x_B(0.0, -1.0, 0.0);   // right
+  const double cp = std::cos(pan_rad), sp = std::sin(pan_rad);
+  const Eigen::Vector3d z_B(c * cp, c * sp, -s);  // panned forward, pitched down
+  const Eigen::Vector3d x_B(sp, -cp, 0.0);        // right
   const Eigen::Vector3d y_B = z_B.cross(x_B);  // down the image
   Eigen::Matrix3d R_BC;
   R_BC.col(0) = x_B;

@@ -69,9 +69,10 @@ Eigen::Isometry3d MastCameraPose(const TerrainModel& terrain, double x_m, double
                                  double yaw_rad, double mast_height_m, double pitch_down_rad);
 
 /// The same from a rover body pose X_WB (FLU: x forward, y left, z up) and the camera's mount:
-/// optical centre at p_BC in the body frame, pitched down by `pitch_down_rad` about the body's y.
+/// optical centre at p_BC in the body frame, panned by `pan_rad` about the body's z (positive to
+/// the left, as a pan-tilt mast turns its head), then pitched down by `pitch_down_rad`.
 Eigen::Isometry3d CameraPoseOnBody(const Eigen::Isometry3d& X_WB, const Eigen::Vector3d& p_BC,
-                                   double pitch_down_rad);
+                                   double pitch_down_rad, double pan_rad = 0.0);
 
 /// Lighting, atmosphere and level of detail. Colours are linear RGB; radiances are relative
 /// (the image is exposed and tone-mapped to sRGB). Defaults: Mars in the late afternoon.

@@ -6,6 +6,7 @@
 #include <numbers>
 #include <stdexcept>
 
+using rover::nav::AimAtRoute;
 using rover::nav::Path2;
 using rover::nav::RouteAhead;
 using rover::nav::RouteViewParams;
@@ -84,4 +85,63 @@ TEST_CASE("RouteViewParams::Validate names the field and its range") {
   p = {};
   p.near_m = 20.0;
   CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("near_m"), std::invalid_argument);
+  p = {};
+  p.max_pan_rad = 4.0;
+  CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("max_pan_rad: must be in [0, 3.14"),
+                       std::invalid_argument);
+}
+
+TEST_CASE("The mast pans only as far as brings the route inside the view, margin in from its edge") {
+  const RouteViewParams p;  // 2..12 m ahead, pan up to 90°, 0.087 rad in from the edge
+  const double fov = 70.0 * kDeg;
+  const double half = 0.5 * fov - p.pan_margin_rad;  // 30.0°
+  const ViewWedge fixed = FacingX();
+  // straight ahead, and a leg 20° off: in view along the body, no pan
+  CHECK(AimAtRoute({0.0, 0.0}, 0.0, fov, {{0.0, 0.0}, {20.0, 0.0}}, p) == 0.0);
+  const Eigen::Vector2d d20(std::cos(20.0 * kDeg), std::sin(20.0 * kDeg));
+  CHECK(AimAtRoute({0.0, 0.0}, 0.0, fov, {{0.0, 0.0}, 20.0 * d20}, p) == 0.0);
+  // a leg 50° to the left: the fixed camera misses it; the pan brings it 30° off the axis
+  const Eigen::Vector2d d50(std::cos(50.0 * kDeg), std::sin(50.0 * kDeg));
+  const Path2 left{{0.0, 0.0}, 20.0 * d50};
+  CHECK_FALSE(WedgeCoversRoute(fixed, left, p));
+  const double pan = AimAtRoute({0.0, 0.0}, 0.0, fov, left, p);
+  CHECK(pan == doctest::Approx(50.0 * kDeg - half));
+  ViewWedge panned = fixed;
+  panned.yaw_rad = pan;
+  CHECK(WedgeCoversRoute(panned, left, p));
+  // the body's heading counts: facing 30° to the left, the same leg is 20° off, in view
+  CHECK(AimAtRoute({0.0, 0.0}, 30.0 * kDeg, fov, left, p) == 0.0);
+  // a right-angle turn 5 m ahead: bearings from 0° (2 m out) to atan(7 / 5) = 54.46° (12 m
+  // out); the pan holds the far end 30° left of the axis, and its wedge holds both ends
+  const Path2 turn{{0.0, 0.0}, {5.0, 0.0}, {5.0, 20.0}};
+  CHECK_FALSE(WedgeCoversRoute(fixed, turn, p));
+  const double turn_pan = AimAtRoute({0.0, 0.0}, 0.0, fov, turn, p);
+  CHECK(turn_pan == doctest::Approx(std::atan2(7.0, 5.0) - half).epsilon(1e-3));
+  panned.yaw_rad = turn_pan;
+  CHECK(WedgeCoversRoute(panned, turn, p));
+}
+
+TEST_CASE("The pan stops at the mast's range and is unwrapped for a route that passes behind") {
+  RouteViewParams p;
+  const double fov = 70.0 * kDeg;
+  // a leg 80° to the right with a 45° mast: the pan stops at −45°
+  p.max_pan_rad = 45.0 * kDeg;
+  const Eigen::Vector2d d80(std::cos(-80.0 * kDeg), std::sin(-80.0 * kDeg));
+  CHECK(AimAtRoute({0.0, 0.0}, 0.0, fov, {{0.0, 0.0}, 20.0 * d80}, p) ==
+        doctest::Approx(-45.0 * kDeg));
+  // a route that sweeps behind the rover from 135° to 225° (−135°), wider than the view: its
+  // middle, straight back (±180°), not the 22.5° ahead the wrapped bearings' min and max give
+  p.max_pan_rad = std::numbers::pi;
+  p.ahead_m = 20.0;
+  const Path2 behind{{0.0, 0.0}, {-5.0, 5.0}, {-5.0, -5.0}};
+  CHECK(std::abs(AimAtRoute({0.0, 0.0}, 0.0, fov, behind, p)) ==
+        doctest::Approx(std::numbers::pi).epsilon(1e-3));
+  // off: the camera looks along the body
+  p.aim_camera = false;
+  CHECK(AimAtRoute({0.0, 0.0}, 0.0, fov, {{0.0, 0.0}, 20.0 * d80}, p) == 0.0);
+  p.aim_camera = true;
+  p.enabled = false;
+  CHECK(AimAtRoute({0.0, 0.0}, 0.0, fov, {{0.0, 0.0}, 20.0 * d80}, p) == 0.0);
+  // nothing beyond near_m (the goal under the mast): no pan
+  CHECK(AimAtRoute({0.0, 0.0}, 0.0, fov, {{0.0, 0.0}, {0.0, 1.0}}, RouteViewParams{}) == 0.0);
 }

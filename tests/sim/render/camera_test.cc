@@ -69,6 +69,26 @@ TEST_CASE("MastCameraPose puts the optical centre at mast height and pitches the
   CHECK_FALSE(ProjectToPixel(k, X_WC, X_WC.translation() - z_W).has_value());
 }
 
+TEST_CASE("CameraPoseOnBody pans the head about the body's vertical before pitching it down") {
+  Eigen::Isometry3d X_WB = Eigen::Isometry3d::Identity();
+  X_WB.linear() = Eigen::AngleAxisd(20.0 * kDeg, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X_WB.translation() = Eigen::Vector3d(1.0, 2.0, 3.0);
+  const Eigen::Vector3d p_BC(0.9, 0.0, 1.85);
+  const double pitch = 20.0 * kDeg, pan = 60.0 * kDeg;
+  const Eigen::Isometry3d fixed = CameraPoseOnBody(X_WB, p_BC, pitch);
+  const Eigen::Isometry3d panned = CameraPoseOnBody(X_WB, p_BC, pitch, pan);
+  // the optical centre stays on the mast head; the axis turns by the pan, keeps its pitch
+  CHECK((panned.translation() - fixed.translation()).norm() == doctest::Approx(0.0).scale(1.0));
+  const Eigen::Vector3d z_W = panned.linear().col(2);
+  CHECK(std::atan2(z_W.y(), z_W.x()) == doctest::Approx(80.0 * kDeg).epsilon(1e-12));
+  CHECK(z_W.z() == doctest::Approx(-std::sin(pitch)).epsilon(1e-12));
+  CHECK(panned.linear().col(0).z() == doctest::Approx(0.0).scale(1.0));  // rows stay level
+  CHECK(panned.linear().determinant() == doctest::Approx(1.0));
+  // a pan of 0 is the fixed camera
+  const Eigen::Isometry3d zero = CameraPoseOnBody(X_WB, p_BC, pitch, 0.0);
+  CHECK((zero.linear() - fixed.linear()).norm() == doctest::Approx(0.0).scale(1.0));
+}
+
 TEST_CASE("ConvexHullTriangles of a box gives 12 outward triangles") {
   const Rock box = testing::BoxRock(1, {0, 0, 0}, 0.5, 0.3, 0.4, 0.1, 0.0);
   const auto tris = ConvexHullTriangles(box.hull_R);
