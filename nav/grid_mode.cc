@@ -50,6 +50,8 @@ void GridModeParams::Validate() const {
   CheckRange("trap_radius_m", trap_radius_m, 0.0, 10.0);
   CheckRange("trap_retreat_m", trap_retreat_m, 1e-3, 30.0);
   CheckRange("max_traps", max_traps, 1, 100);
+  ValidateNested("oscillation", oscillation);
+  CheckRange("oscillation_hold_s", oscillation_hold_s, 1.0, 600.0);
 }
 
 GridModeParams SafeModeDefaults() {
@@ -93,9 +95,9 @@ GridModeParams WithOwnRecoveries(GridModeParams p) {
   return p;
 }
 
-GridMode::GridMode(Mode mode, const GridModeParams& params) : mode_(mode), params_(params) {
+GridMode::GridMode(Mode mode, const GridModeParams& params)
+    : mode_(mode), params_(params), oscillation_((params.Validate(), params.oscillation)) {
   ROVER_DEMAND(mode == Mode::kSafe || mode == Mode::kConservative);
-  params_.Validate();
 }
 
 void GridMode::AdoptPath(const Path2& path_W) {
@@ -120,6 +122,8 @@ void GridMode::Reset() {
   retreat_place_W_.reset();
   retreats_here_ = 0;
   traps_W_.clear();
+  oscillation_.Clear();
+  oscillation_hold_until_s_.reset();
 }
 
 GridMode::PathState GridMode::CheckOnMap(const GridMap& map, const Eigen::Vector2d& p_W) const {
@@ -190,6 +194,22 @@ ReplanReason GridMode::Trigger(const ModeInput& in, const PathState& state) cons
 }
 
 ModeOutput GridMode::Step(const ModeInput& in) {
+  // going nowhere: give the place up for a while (no plan of our own), then plan afresh
+  if (!oscillation_hold_until_s_ && oscillation_.Update(in.t_s, in.X_WR.translation())) {
+    oscillation_hold_until_s_ = in.t_s + params_.oscillation_hold_s;
+    oscillation_.Clear();
+  }
+  if (oscillation_hold_until_s_) {
+    if (in.t_s < *oscillation_hold_until_s_ - 1e-9) {
+      ModeOutput out;
+      out.status = ModeStatus::kNoPath;
+      out.motion_fallback = "oscillation";
+      return out;
+    }
+    oscillation_hold_until_s_.reset();
+    retreating_ = false;
+    AdoptPath({});
+  }
   // the path is checked against each new map (the check costs a pass over the window)
   if (in.local_map && in.local_map_updated) {
     masks_ = params_.astar.straddle.enabled()

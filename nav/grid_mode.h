@@ -16,6 +16,7 @@
 #include "nav/bspline.h"
 #include "nav/motion_check.h"
 #include "nav/navigation_mode.h"
+#include "nav/oscillation.h"
 #include "nav/pure_pursuit.h"
 #include "nav/start_seeds.h"
 
@@ -125,6 +126,12 @@ struct GridModeParams {
   double trap_radius_m{0.0};
   double trap_retreat_m{8.0};  ///< (0, 30] m
   int max_traps{4};            ///< places remembered at most, 1..100
+  /// Going nowhere (nav/oscillation.h): driving min_driven_m within radius_m for window_s, the
+  /// mode gives the place up, reporting no plan of its own and holding the rover for
+  /// oscillation_hold_s (the mode manager escalates, or the conservative mode's waypoint is given
+  /// up); then it plans afresh.
+  OscillationParams oscillation;
+  double oscillation_hold_s{15.0};  ///< 1..600 s, above the manager's escalation_timeout_s
 
   template <class A>
   void Serialize(A* a) {
@@ -157,6 +164,8 @@ struct GridModeParams {
     a->Visit("trap_radius_m", &trap_radius_m);
     a->Visit("trap_retreat_m", &trap_retreat_m);
     a->Visit("max_traps", &max_traps);
+    a->Visit("oscillation", &oscillation);
+    a->Visit("oscillation_hold_s", &oscillation_hold_s);
   }
   void Validate() const;  ///< names nested fields ("astar.cost_weight")
 };
@@ -317,6 +326,8 @@ class GridMode final : public NavigationMode {
   std::optional<Eigen::Vector2d> retreat_place_W_;
   int retreats_here_{0};
   std::vector<Eigen::Vector2d> traps_W_;  ///< places given up (trap_radius_m)
+  OscillationDetector oscillation_;
+  std::optional<double> oscillation_hold_until_s_;  ///< giving the place up until then
 };
 
 }  // namespace rover::nav

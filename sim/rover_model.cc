@@ -45,6 +45,7 @@ void DriveParams::Validate() const {
   CheckRange("brake_torque_nm", brake_torque_nm, 0.1, 1e5);
   CheckRange("max_wheel_speed_radps", max_wheel_speed_radps, 0.01, 1000.0);
   CheckRange("speed_gain_nm_per_radps", speed_gain_nm_per_radps, 0.1, 1e6);
+  CheckRange("speed_integral_time_s", speed_integral_time_s, 0.0, 100.0);
   CheckRange("motor_efficiency", motor_efficiency, 0.05, 1.0);
   CheckRange("copper_loss_w_per_nm2", copper_loss_w_per_nm2, 0.0, 10.0);
   CheckRange("max_speed_mps", max_speed_mps, 0.01, 50.0);

@@ -122,6 +122,12 @@ struct DriveParams {
   double brake_torque_nm{300.0};
   double max_wheel_speed_radps{8.0};      ///< 3.2 m/s at 0.4 m; the paper drives at up to 2 m/s
   double speed_gain_nm_per_radps{400.0};  ///< proportional wheel-speed servo gain
+  /// The servo's integral time T_i, τ = K·(e + ∫e dt / T_i) (the integral clamped to
+  /// ±max_torque_nm and held while the torque saturates; reset while braked), 0..100 s;
+  /// 0 = proportional only. A proportional servo's torque is K·e: 400 × 0.25 rad/s = 100 N·m
+  /// per wheel at a 0.1 m/s command, what a 16° climb in challenging soil needs, so the rover
+  /// stalled there under the grid modes' slowest commands (Gale multi seeds 18 and 20).
+  double speed_integral_time_s{0.5};
   double motor_efficiency{0.70};  ///< gearmotor electrical → mechanical (brushless + planetary)
   double copper_loss_w_per_nm2{0.002};  ///< I²R loss per wheel = this × torque² (30 W at 120 N·m)
   double max_speed_mps{2.2};            ///< command clamp (|v|)
@@ -135,6 +141,7 @@ struct DriveParams {
     a->Visit("brake_torque_nm", &brake_torque_nm);
     a->Visit("max_wheel_speed_radps", &max_wheel_speed_radps);
     a->Visit("speed_gain_nm_per_radps", &speed_gain_nm_per_radps);
+    a->Visit("speed_integral_time_s", &speed_integral_time_s);
     a->Visit("motor_efficiency", &motor_efficiency);
     a->Visit("copper_loss_w_per_nm2", &copper_loss_w_per_nm2);
     a->Visit("max_speed_mps", &max_speed_mps);

@@ -899,13 +899,15 @@ void World::Impl::UpdateWheels() {
     const double hold_lat = holding ? -mu_n * held.y() / limit : 0.0;
 
     // wheel spin, implicit in the servo and the (linear part of the) traction law:
-    // J ω' = J ω + dt (τ − r F − τ_rr), τ = K (ω* − ω'), F = k (ω' r − v)
+    // J ω' = J ω + dt (τ − r F − τ_rr), τ = K (ω* − ω') + I, F = k (ω' r − v), the integral
+    // term I explicit (from the steps before)
     const double J = wp.inertia_kgm2, K = dp.speed_gain_nm_per_radps;
+    const double I = braked ? 0.0 : ws.servo_integral_nm;
     const double tau_rr = c_rr * load * r * Clamp1(ws.spin_radps / 0.05);
     const double w0 = ws.spin_radps, wt = ws.target_spin_radps;
-    double w1 =
-        (J * w0 + dt * (K * wt + r * k_long * v_x - tau_rr)) / (J + dt * K + dt * r * r * k_long);
-    double tau = K * (wt - w1);
+    double w1 = (J * w0 + dt * (K * wt + I + r * k_long * v_x - tau_rr)) /
+                (J + dt * K + dt * r * r * k_long);
+    double tau = K * (wt - w1) + I;
     double force = k_long * (w1 * r - v_x);
     // the brake: the wheel stays at zero spin while the torque to hold it is within brake_torque_nm
     const double held_force = std::clamp(-k_long * v_x + hold_long, -mu_n, mu_n);
@@ -920,13 +922,21 @@ void World::Impl::UpdateWheels() {
     }
     if (std::abs(force) > mu_n) {
       force = std::copysign(mu_n, force);
-      w1 = (J * w0 + dt * (K * wt - r * force - tau_rr)) / (J + dt * K);
-      tau = K * (wt - w1);
+      w1 = (J * w0 + dt * (K * wt + I - r * force - tau_rr)) / (J + dt * K);
+      tau = K * (wt - w1) + I;
       if (std::abs(tau) > dp.max_torque_nm) {
         tau = std::copysign(dp.max_torque_nm, tau);
         w1 = w0 + dt * (tau - r * force - tau_rr) / J;
       }
     }
+    // the integral: reset while braked, held while the torque saturates in the error's direction
+    const double error = wt - w1;
+    const bool saturated = std::abs(tau) >= dp.max_torque_nm - 1e-9 && error * tau > 0.0;
+    if (braked || dp.speed_integral_time_s <= 0.0)
+      ws.servo_integral_nm = 0.0;
+    else if (!saturated)
+      ws.servo_integral_nm = std::clamp(I + K * dt * error / dp.speed_integral_time_s,
+                                        -dp.max_torque_nm, dp.max_torque_nm);
     ws.spin_radps = w1;
     ws.torque_nm = tau;
     ws.ground_speed_mps = v_x;

@@ -86,6 +86,7 @@ struct WheelState {
   double spin_radps{0.0};  ///< wheel spin (positive rolls forward along the steer heading)
   double target_spin_radps{0.0};
   double torque_nm{0.0};         ///< motor torque at the axle
+  double servo_integral_nm{0.0};  ///< the speed servo's integral term (DriveParams)
   double normal_force_n{0.0};    ///< suspension load (0 = wheel off the ground)
   double ground_speed_mps{0.0};  ///< contact-point speed along the wheel's heading
   /// Longitudinal slip (ωr − v)/max(|ωr|, |v|) in [−1, 1]: > 0 spinning (driving), < 0 skidding

@@ -284,6 +284,33 @@ TEST_CASE("A 10 degree slope is climbed, with positive wheel slip") {
   CHECK(sim.safety().events().empty());
 }
 
+TEST_CASE("A 0.1 m/s command climbs 18 degrees of loose soil; a proportional-only servo stalls") {
+  // 1000 kg × 3.71 m/s² × (sin 18° + 0.12 cos 18°) = 1570 N, 105 N·m per wheel at r = 0.4 m:
+  // more than the proportional servo's 400 × 0.25 rad/s = 100 N·m at a stalled wheel, within
+  // the motor's 150 N·m and the soil's μ = 0.6
+  TerrainModel t = PlaneTerrain(24, 12, 18.0);
+  t.ground_class.assign(t.grid.num_cells(), 2);  // challenging: rolling resistance 0.12
+  const auto climb = [&](double integral_time_s) {
+    RoverModel model;
+    model.drive.speed_integral_time_s = integral_time_s;
+    RoverSim sim(t, model, Params(), {6.0, 6.0, 0.0});
+    sim.StepTo(0.5);
+    sim.SetCommand({0.1, 0.0});
+    REQUIRE(sim.StepTo(5.0) == StepStatus::kOk);
+    const double x0 = sim.truth().X_WR.translation().x();
+    REQUIRE(sim.StepTo(25.0) == StepStatus::kOk);
+    return sim.truth().X_WR.translation().x() - x0;
+  };
+  const double pi = climb(0.5), p_only = climb(0.0);
+  MESSAGE("20 s at 0.1 m/s up 18 deg: PI servo " << pi << " m, proportional only " << p_only
+                                                 << " m (2 m commanded)");
+  // traction: the soil must give 0.42 / 0.6 = 70 % of μN, slip 0.7 × slip_at_peak 0.15 over
+  // v_ref 0.25 m/s = 2.6 cm/s below the wheels' 0.1: 0.074 m/s, 1.48 m in 20 s
+  CHECK(pi > 1.2);
+  CHECK(pi < 1.8);
+  CHECK(p_only < 0.5);
+}
+
 TEST_CASE("A rover stopped on a 20 degree slope holds, facing up it or across it; without the hold it creeps") {
   // the slip law alone is a damper: μN·(v/(slip_at_peak·v_ref)) balances m·g·sin θ only at
   // v = tan θ/μ · slip_at_peak · v_ref ≈ 2.3 cm/s down a 20° slope with the default soil
