@@ -62,6 +62,7 @@ GridModeParams SafeModeDefaults() {
   p.seeded_start = SeededStart::kOff;
   p.astar.inflation_band_m = 1.0;
   p.astar.inflation_band_weight = 2.0;
+  p.oscillation.window_s = 60.0;
   return p;
 }
 
@@ -92,6 +93,7 @@ GridModeParams WithOwnRecoveries(GridModeParams p) {
   if (p.seeded_start == SeededStart::kOff) p.seeded_start = SeededStart::kAfterRefusal;
   if (p.retreat_m <= 0.0) p.retreat_m = conservative.retreat_m;
   if (p.trap_radius_m <= 0.0) p.trap_radius_m = conservative.trap_radius_m;
+  p.oscillation.window_s = 0.0;
   return p;
 }
 

@@ -128,9 +128,11 @@ struct GridModeParams {
   int max_traps{4};            ///< places remembered at most, 1..100
   /// Going nowhere (nav/oscillation.h): driving min_driven_m within radius_m for window_s, the
   /// mode gives the place up, reporting no plan of its own and holding the rover for
-  /// oscillation_hold_s (the mode manager escalates, or the conservative mode's waypoint is given
-  /// up); then it plans afresh.
-  OscillationParams oscillation;
+  /// oscillation_hold_s (the mode manager escalates), then plans afresh. Off by default (the
+  /// conservative mode, which has no safer mode to hand over to, keeps its retreats and trap
+  /// memory: with the check, Gale conservative seeds 6, 7 and 9, working back and forth to the
+  /// goal among rocks, stopped short of it); SafeModeDefaults turns it on.
+  OscillationParams oscillation{.window_s = 0.0};
   double oscillation_hold_s{15.0};  ///< 1..600 s, above the manager's escalation_timeout_s
 
   template <class A>
@@ -188,7 +190,9 @@ GridModeParams ConservativeModeDefaults();
 /// has them (fields already set are kept). The safe mode leaves them off where it can escalate:
 /// with them, mixed and Gale multi seeds 1–10 gave one rock strike and one arrival 3.03 m off
 /// the goal against none; alone, on rocky and challenging seeds 1–5, they take it from 2/5 and
-/// 1/5 to 5/5 and 5/5, no hazard.
+/// 1/5 to 5/5 and 5/5, no hazard. The oscillation check is turned off: giving a place up only
+/// helps a mode that can hand over (alone on challenging, seeds 1–3, it gave waypoints up and
+/// took 294–583 s where the recoveries took 215–366 s).
 GridModeParams WithOwnRecoveries(GridModeParams p);
 
 class GridMode final : public NavigationMode {

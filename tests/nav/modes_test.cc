@@ -532,6 +532,11 @@ TEST_CASE("A safe mode that cannot hand over takes the conservative mode's recov
   CHECK(alone.seeded_start == SeededStart::kAfterRefusal);
   CHECK(alone.retreat_m == conservative.retreat_m);
   CHECK(alone.trap_radius_m == conservative.trap_radius_m);
+  // the oscillation check hands a place over: on where the safe mode can escalate, off alone
+  // and in the conservative mode
+  CHECK(safe.oscillation.window_s > 0.0);
+  CHECK(alone.oscillation.window_s == 0.0);
+  CHECK(conservative.oscillation.window_s == 0.0);
   CHECK(alone.speed_mps == safe.speed_mps);  // the rest is the safe mode's own
   CHECK(alone.astar.cost_model == safe.astar.cost_model);
   // what is set already stays
