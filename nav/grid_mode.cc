@@ -97,9 +97,10 @@ GridModeParams WithOwnRecoveries(GridModeParams p) {
   return p;
 }
 
-GridMode::GridMode(Mode mode, const GridModeParams& params)
-    : mode_(mode), params_(params), oscillation_((params.Validate(), params.oscillation)) {
+GridMode::GridMode(Mode mode, const GridModeParams& params) : mode_(mode), params_(params) {
   ROVER_DEMAND(mode == Mode::kSafe || mode == Mode::kConservative);
+  params_.Validate();  // names nested fields: before the detector checks its own
+  oscillation_ = OscillationDetector(params_.oscillation);
 }
 
 void GridMode::AdoptPath(const Path2& path_W) {

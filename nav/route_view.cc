@@ -35,33 +35,41 @@ Path2 RouteAhead(const Eigen::Vector2d& p_W, const std::vector<Eigen::Vector2d>&
   return route;
 }
 
-bool WedgeCoversRoute(const ViewWedge& view, const Path2& route_W, const RouteViewParams& params) {
-  if (!params.enabled) return true;
-  const double length = PathLength(route_W);
-  const double half_fov = 0.5 * view.horizontal_fov_rad;
-  for (double s = params.near_m; s <= std::min(length, params.ahead_m) + 1e-9; s += params.step_m) {
-    const Eigen::Vector2d d = PointAtArcLength(route_W, s) - view.p_W;
-    const double range = d.norm();
-    if (range > view.max_range_m) return false;
-    if (range < params.near_m) continue;  // the route doubles back under the mast
-    const double off =
-        std::remainder(std::atan2(d.y(), d.x()) - view.yaw_rad, 2.0 * std::numbers::pi);
-    if (std::abs(off) > half_fov) return false;
+namespace {
+// Calls visit(d) with the offset d from p_W of each route point from near_m to ahead_m along
+// route_W (every step_m), but those nearer p_W than near_m (the route doubling back under the
+// mast); visit returns false to stop. Returns false when it was stopped.
+template <class Visit>
+bool ForRoutePointsInView(const Eigen::Vector2d& p_W, const Path2& route_W,
+                          const RouteViewParams& params, Visit visit) {
+  const double end = std::min(PathLength(route_W), params.ahead_m) + 1e-9;
+  for (double s = params.near_m; s <= end; s += params.step_m) {
+    const Eigen::Vector2d d = PointAtArcLength(route_W, s) - p_W;
+    if (d.norm() < params.near_m) continue;
+    if (!visit(d)) return false;
   }
   return true;
+}
+}  // namespace
+
+bool WedgeCoversRoute(const ViewWedge& view, const Path2& route_W, const RouteViewParams& params) {
+  if (!params.enabled) return true;
+  const double half_fov = 0.5 * view.horizontal_fov_rad;
+  return ForRoutePointsInView(view.p_W, route_W, params, [&](const Eigen::Vector2d& d) {
+    const double off =
+        std::remainder(std::atan2(d.y(), d.x()) - view.yaw_rad, 2.0 * std::numbers::pi);
+    return d.norm() <= view.max_range_m && std::abs(off) <= half_fov;
+  });
 }
 
 double AimAtRoute(const Eigen::Vector2d& p_W, double body_yaw_rad, double horizontal_fov_rad,
                   const Path2& route_W, const RouteViewParams& params) {
   if (!params.enabled || !params.aim_camera) return 0.0;
-  const double length = PathLength(route_W);
   // bearings off the body's heading, unwrapped along the route so that a route passing behind
   // the rover spans more than π rather than jumping from +π to −π
   bool any = false;
   double prev = 0.0, lo = 0.0, hi = 0.0;
-  for (double s = params.near_m; s <= std::min(length, params.ahead_m) + 1e-9; s += params.step_m) {
-    const Eigen::Vector2d d = PointAtArcLength(route_W, s) - p_W;
-    if (d.norm() < params.near_m) continue;
+  ForRoutePointsInView(p_W, route_W, params, [&](const Eigen::Vector2d& d) {
     const double raw = std::atan2(d.y(), d.x()) - body_yaw_rad;
     const double off = any ? prev + std::remainder(raw - prev, 2.0 * std::numbers::pi)
                            : std::remainder(raw, 2.0 * std::numbers::pi);
@@ -69,7 +77,8 @@ double AimAtRoute(const Eigen::Vector2d& p_W, double body_yaw_rad, double horizo
     hi = any ? std::max(hi, off) : off;
     prev = off;
     any = true;
-  }
+    return true;
+  });
   if (!any) return 0.0;
   const double half = std::max(0.0, 0.5 * horizontal_fov_rad - params.pan_margin_rad);
   double pan = 0.0;
