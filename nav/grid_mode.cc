@@ -118,6 +118,7 @@ void GridMode::AdoptPath(const Path2& path_W) {
   seed_next_plan_ = false;
   stalled_since_s_.reset();
   retreating_ = false;
+  retreat_turn_.reset();
 }
 
 void GridMode::Reset() {
@@ -308,12 +309,25 @@ bool GridMode::StartRetreat(const ModeInput& in, double length_m) {
   const double bearing =
       std::remainder(std::atan2(away.y(), away.x()) - Yaw(in.X_WR), 2.0 * std::numbers::pi);
   constexpr double kMaxOffAxisRad = 1.0;  // about 57°: else the pursuit would turn on the spot
+  retreat_turn_.reset();
   if (std::abs(bearing) > std::numbers::pi - kMaxOffAxisRad) {
     retreat_tail_first_ = true;
   } else if (std::abs(bearing) < kMaxOffAxisRad) {
     retreat_tail_first_ = false;
   } else {
-    return false;
+    // standing across the way back (back-ups and lead-ins turned it there): first turn on the
+    // spot to put it dead ahead or dead astern, whichever turn is the shorter, if that turn is
+    // clear (mixed multi seed 5: 60° across its trail by the rock cluster before waypoint 9, it
+    // stood until the mission stopped)
+    const double nose = bearing;
+    const double tail = bearing - std::copysign(std::numbers::pi, bearing);
+    retreat_tail_first_ = std::abs(tail) < std::abs(nose);
+    const double turn = retreat_tail_first_ ? tail : nose;
+    // (else it arcs onto the way back, each step rolled out and checked, as any retreat)
+    const double rate = params_.pursuit.rotate_yaw_rate_radps;
+    if (TurnClear(in, DriveCommand{0.0, std::copysign(rate, turn), 0.0},
+                  std::min(std::abs(turn) / rate, 30.0), /*unknown_blocks=*/true))
+      retreat_turn_ = RetreatTurn{WrapAngle(Yaw(in.X_WR) + turn), turn > 0.0 ? 1.0 : -1.0};
   }
   ++retreats_here_;
   path_ = std::move(back);
@@ -329,6 +343,22 @@ bool GridMode::StartRetreat(const ModeInput& in, double length_m) {
 std::optional<DriveCommand> GridMode::RetreatCommand(const ModeInput& in) {
   if (!in.local_map || path_.size() < 2) return std::nullopt;
   const PurePursuitParams& pp = params_.pursuit;
+  // the turn that lines the rover up with the way back (StartRetreat), re-checked each tick
+  if (retreat_turn_) {
+    const double remaining = WrapAngle(retreat_turn_->heading_rad - Yaw(in.X_WR));
+    constexpr double kHeadingTolRad = 0.05;
+    // the way it was checked; an overshoot (the body's yaw inertia) ends it
+    if (std::abs(remaining) > kHeadingTolRad && remaining * retreat_turn_->sign > 0.0) {
+      if (Rolling(in)) return DriveCommand{};
+      const double rate = std::min(pp.rotate_yaw_rate_radps, 2.0 * std::abs(remaining));
+      const DriveCommand turn{0.0, std::copysign(rate, remaining), 0.0};
+      if (!TurnClear(in, turn, std::min(std::abs(remaining) / rate, 30.0),
+                     /*unknown_blocks=*/true))
+        return std::nullopt;
+      return turn;
+    }
+    retreat_turn_.reset();
+  }
   const PathProjection here = ProjectOntoPath(path_, in.X_WR.translation(), pursuit_.segment);
   if (PathLength(path_) - here.arc_length_m < pp.goal_tolerance_m) return std::nullopt;
   // the ground the wheels had under them on the way in does not refuse the way back: the rover
@@ -372,6 +402,7 @@ std::optional<DriveCommand> GridMode::RetreatCommand(const ModeInput& in) {
 }
 
 void GridMode::EndRetreat() {
+  retreat_turn_.reset();
   retreating_ = false;
   path_.clear();  // the trail back is not a path to the waypoint
   state_ = {};

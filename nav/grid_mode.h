@@ -103,7 +103,9 @@ struct GridModeParams {
   /// Walled in: when the mode has stood still with nothing it may drive (no path, or every way
   /// off refused) for retreat_after_s, it retraces the way it came (ModeInput::trail_W, ground
   /// its wheels have just been on) for retreat_m, tail first (or nose first if it faces the way
-  /// back), each step rolled out and checked, then plans again from there, seeded. 0..30 m;
+  /// back; a rover standing across it, more than 57° off either, first turns on the spot to the
+  /// nearer of the two where that turn is clear, else arcs onto it), each step rolled out and
+  /// checked, then plans again from there, seeded. 0..30 m;
   /// 0 = off, the safe mode's default (its no-plan escalates to the conservative mode); the
   /// conservative mode retreats 4 m (ConservativeModeDefaults). Driving back over ground mapped
   /// earlier needs the pose to agree with the map: on odometry alone (3 % slip on challenging
@@ -327,6 +329,12 @@ class GridMode final : public NavigationMode {
   std::optional<double> stalled_since_s_;  ///< standing with nothing to drive since
   bool retreating_{false};                 ///< path_ is the trail back (retreat_m)
   bool retreat_tail_first_{true};
+  /// A retreat that starts across the way back first turns on the spot to this heading.
+  struct RetreatTurn {
+    double heading_rad{0.0};
+    double sign{1.0};  ///< the direction the turn was checked in
+  };
+  std::optional<RetreatTurn> retreat_turn_;
   std::optional<Eigen::Vector2d> retreat_place_W_;
   int retreats_here_{0};
   std::vector<Eigen::Vector2d> traps_W_;  ///< places given up (trap_radius_m)

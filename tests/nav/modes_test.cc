@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <numbers>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -13,6 +14,7 @@
 #include "nav/map_server.h"
 #include "nav/navigator.h"
 #include "nav/pose2.h"
+#include "nav/trail.h"
 
 using namespace rover::nav;
 
@@ -549,4 +551,101 @@ TEST_CASE("A safe mode that cannot hand over takes the conservative mode's recov
   CHECK(kept.retreat_m == 2.0);
   CHECK(kept.trap_radius_m == 0.5);
   CHECK_NOTHROW(alone.Validate());
+}
+
+namespace {
+// the default rover walled off its waypoint (a closed ring of rock round it), standing with its
+// way back `bearing_rad` off its heading (counter-clockwise): the trail runs 6 m straight from
+// there; the mode plans on the whole truth map and has no path
+struct AcrossRun {
+  std::vector<DriveCommand> cmds;  // per tick
+  std::vector<std::string> fallbacks;
+  std::vector<Eigen::Isometry2d> poses;  // where each tick starts
+  int on_rock{0};
+};
+AcrossRun StandAcrossTrail(double bearing_rad) {
+  World w(160, 0.25);
+  for (int iy = 0; iy < w.truth.size_y(); ++iy)
+    for (int ix = 0; ix < w.truth.size_x(); ++ix) {
+      const double r = (w.truth.CenterOf({ix, iy}) - Eigen::Vector2d(32, 20)).norm();
+      if (r > 2.0 && r < 3.5) w.truth.at("cost", {ix, iy}) = 100.0f;
+    }
+  GridModeParams p = WithOwnRecoveries(DefaultRoverSafeParams().safe);
+  p.retreat_after_s = 2.0;
+  p.retreat_margin_m = 0.0;
+  p.trap_radius_m = 0.0;
+  GridMode mode(Mode::kSafe, p);
+  const double yaw0 = 0.5 * std::numbers::pi;
+  Eigen::Isometry2d X = MakePose2(20.0, 20.0, yaw0);
+  const Eigen::Vector2d u(std::cos(yaw0 + bearing_rad), std::sin(yaw0 + bearing_rad));
+  Trail trail;
+  for (double s = 6.0; s >= 0.0; s -= 0.1) trail.Add(X.translation() + s * u);
+  StraddleParams bare = p.astar.straddle;
+  bare.margin_m = 0.0;
+  AcrossRun run;
+  double speed = 0.0;
+  for (double t = 0.0; t < 40.0; t += 0.1) {
+    trail.Add(X.translation());
+    ModeInput in;
+    in.t_s = t;
+    in.X_WR = X;
+    in.speed_mps = speed;
+    in.waypoint_W = {32.0, 20.0};
+    in.final_waypoint = true;
+    in.local_map = &w.truth;
+    in.local_map_updated = std::fmod(t + 1e-6, 1.0) < 0.05;
+    in.trail_W = &trail.points();
+    const ModeOutput out = mode.Step(in);
+    run.poses.push_back(X);
+    run.cmds.push_back(out.cmd);
+    run.fallbacks.push_back(out.motion_fallback);
+    X = Integrate(X, out.cmd, 0.1);
+    speed = out.cmd.v_mps;
+    run.on_rock += !TracksClearAt(w.truth, "cost", bare, X);
+  }
+  return run;
+}
+}  // namespace
+
+TEST_CASE("Standing across the way it came, the walled-in rover turns onto it, then retraces it") {
+  // 80° off the heading: the nearer alignment is nose first, a turn of 80° to the left
+  const double bearing = 80.0 * std::numbers::pi / 180.0;
+  const AcrossRun run = StandAcrossTrail(bearing);
+  const auto first = std::find(run.fallbacks.begin(), run.fallbacks.end(), "retreat");
+  REQUIRE(first != run.fallbacks.end());
+  const std::size_t k = static_cast<std::size_t>(first - run.fallbacks.begin());
+  // first the turn on the spot, to the left
+  CHECK(run.cmds[k].v_mps == 0.0);
+  CHECK(run.cmds[k].omega_radps > 0.0);
+  std::size_t drive = k;
+  while (drive < run.cmds.size() && run.fallbacks[drive] == "retreat" && run.cmds[drive].v_mps == 0.0)
+    ++drive;
+  REQUIRE(drive < run.cmds.size());
+  REQUIRE(run.fallbacks[drive] == "retreat");
+  // then nose first along the trail, lined up with it
+  const double trail_heading = 0.5 * std::numbers::pi + bearing;
+  CHECK(std::abs(WrapAngle(Yaw(run.poses[drive]) - trail_heading)) < 0.06);
+  CHECK(run.cmds[drive].v_mps > 0.0);
+  std::size_t end = drive;
+  while (end < run.cmds.size() && run.fallbacks[end] == "retreat") ++end;
+  // along the way it came, 4 m less the pursuit's 0.3 m goal tolerance
+  const Eigen::Vector2d start = run.poses[k].translation();
+  const Eigen::Vector2d stop = run.poses[end - 1].translation();
+  const Eigen::Vector2d u(std::cos(trail_heading), std::sin(trail_heading));
+  const Eigen::Vector2d off = stop - start;
+  MESSAGE("turned " << drive - k << " ticks, retreated " << off.norm() << " m, "
+                    << std::abs(u.x() * off.y() - u.y() * off.x()) << " m off the trail");
+  CHECK(off.dot(u) == doctest::Approx(4.0 - 0.3).epsilon(0.05));
+  CHECK(std::abs(u.x() * off.y() - u.y() * off.x()) < 0.15);
+  CHECK(run.on_rock == 0);
+  // 100° off: the nearer alignment is tail first, a turn of 80° to the right, then backwards
+  const AcrossRun tail = StandAcrossTrail(100.0 * std::numbers::pi / 180.0);
+  const auto tfirst = std::find(tail.fallbacks.begin(), tail.fallbacks.end(), "retreat");
+  REQUIRE(tfirst != tail.fallbacks.end());
+  std::size_t t = static_cast<std::size_t>(tfirst - tail.fallbacks.begin());
+  CHECK(tail.cmds[t].omega_radps < 0.0);
+  while (t < tail.cmds.size() && tail.fallbacks[t] == "retreat" && tail.cmds[t].v_mps == 0.0) ++t;
+  REQUIRE(t < tail.cmds.size());
+  CHECK(tail.cmds[t].v_mps < 0.0);
+  CHECK(tail.on_rock == 0);
 }
