@@ -38,7 +38,7 @@ inline constexpr const auto& EnumNames(SeededStart) { return kSeededStartNames; 
 struct GridModeParams {
   double speed_mps{0.8};  ///< path-following speed, 0.01..10
   /// The A* ends within 1.5 m of a waypoint that sits on an obstacle: inside the map server's
-  /// 2 m at which an intermediate waypoint counts as passed (MapServerParams::
+  /// 4 m at which an intermediate waypoint counts as passed (MapServerParams::
   /// waypoint_reached_m); the goal is passed when the mode stops at that path's end.
   AStarParams astar{.cost_model = CostModel::kBinary,
                     .unknown_policy = UnknownPolicy::kFree,

@@ -49,7 +49,13 @@ struct MapServerParams {
   double collision_cost{100.0};     ///< the path check: a cell with cost ≥ this is a collision
   double path_check_period_s{1.0};  ///< the path check runs at most this often, 0.01..60 s
   double check_radius_m{0.0};       ///< footprint half-width checked around the path, 0..20 m
-  double waypoint_reached_m{2.0};   ///< a waypoint is passed within this distance, 0.1..50 m
+  /// An intermediate waypoint is passed within this distance, 0.1..50 m. The waypoints come
+  /// from the satellite map (1 m, blurred), blind to features a few metres across: on mixed,
+  /// waypoint 10 sits 0.6 m from the centre of a crater 5.2 m wide that it shows flat, and at
+  /// 2 m the rover had to drive down into it, where its walls then held it (the crater trap:
+  /// 2 of the 20 mixed runs of seeds 1-10). At 4 m, the crater's radius and a rover's
+  /// half-length, the rover passes it from the rim.
+  double waypoint_reached_m{4.0};
   /// The final waypoint (the goal) is reached within this distance, 0.1..50 m, or when the
   /// navigation stops at the end of a path that ends there (ArriveAtGoal: a goal on a rock is
   /// arrived at anywhere in the A*'s goal region). The rover drives to the goal, not to 2 m of
