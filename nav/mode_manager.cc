@@ -12,6 +12,7 @@ void ModeManagerParams::Validate() const {
   CheckRange("escalation_timeout_s", escalation_timeout_s, 0.1, 600.0);
   CheckRange("escalation_hold_s", escalation_hold_s, 0.0, 3600.0);
   CheckRange("failure_limit", failure_limit, 1, 100);
+  CheckRange("stop_timeout_s", stop_timeout_s, 0.1, 3600.0);
   ValidateNested("route_view", route_view);
   ValidateNested("efficient_guard", efficient_guard);
 }
@@ -107,6 +108,7 @@ std::optional<ModeEvent> ModeManager::OnPlanning(double t_s, bool has_own_plan,
       events_.push_back(e);
       return e;
     }
+    if (t_s - *no_plan_since_s_ < params_.stop_timeout_s - 1e-9) return std::nullopt;
     stopped_ = true;
     ModeEvent e{t_s, mode_, mode_, SwitchReason::kStop};
     events_.push_back(e);

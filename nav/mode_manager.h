@@ -6,7 +6,8 @@
 ///    the route ahead (an image of other ground says nothing of the route: it resets the count);
 ///  - escalation: a mode without a plan of its own for T seconds hands over to the next safer
 ///    mode; the conservative mode, when it cannot, gives up an intermediate waypoint (the next
-///    one is served) and stops the rover and reports only before the final one;
+///    one is served) and stops the rover and reports only before the final one, after the
+///    longer stop_timeout_s;
 ///  - a classifier failure policy: a failure keeps the mode; N consecutive failures go
 ///    conservative.
 /// A state machine over passed-in times; no clock.
@@ -40,6 +41,14 @@ struct ModeManagerParams {
   /// the mode has planned again (a rover that cannot plan to the next one either is walled in
   /// where it stands: it stops).
   bool skip_unreachable_waypoints{true};
+  /// The mission stops (kStop: the safest mode, or a single mode, without a plan before the
+  /// final waypoint, or again before the next one after a give-up) only after this long without
+  /// a plan of its own, 0.1..3600 s; never before escalation_timeout_s. A stop ends the
+  /// mission, so the mode's own recoveries get the time: a mode whose replan fails drives its
+  /// old path on to where it is blocked, stands for retreat_after_s, and only then retreats
+  /// (mixed multi seed 14, no path 12 m before the goal, drove 8 s and was stopped at 10 s;
+  /// with 30 s it retreats twice, and stops 67 s later: its map walls the goal in).
+  double stop_timeout_s{30.0};
   /// A step down counts only an image that saw the route ahead (nav/route_view.h); the caller
   /// judges it with these parameters and passes the answer to OnClassification.
   RouteViewParams route_view;
@@ -55,6 +64,7 @@ struct ModeManagerParams {
     a->Visit("failure_limit", &failure_limit);
     a->Visit("allow_escalation", &allow_escalation);
     a->Visit("skip_unreachable_waypoints", &skip_unreachable_waypoints);
+    a->Visit("stop_timeout_s", &stop_timeout_s);
     a->Visit("route_view", &route_view);
     a->Visit("efficient_guard", &efficient_guard);
   }
@@ -65,7 +75,7 @@ enum class SwitchReason {
   kClassification,     ///< the class asked for another mode (hysteresis applied)
   kEscalation,         ///< no plan for escalation_timeout_s
   kClassifierFailure,  ///< failure_limit consecutive classifier failures
-  kStop,  ///< no plan for escalation_timeout_s in the conservative mode (or without escalation)
+  kStop,  ///< no plan for stop_timeout_s in the conservative mode (or without escalation)
   kSkipWaypoint,  ///< as kStop, but before an intermediate waypoint: it is given up
   kPathBlocked,   ///< the efficient mode's path crosses a mapped rock (EfficientGuardParams)
 };

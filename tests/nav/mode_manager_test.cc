@@ -138,6 +138,7 @@ TEST_CASE("Mode manager escalates a mode without a plan for T seconds, then stop
   ModeManagerParams p;
   p.initial_mode = E;
   p.escalation_timeout_s = 10.0;
+  p.stop_timeout_s = 10.0;  // (the stop's own patience: below)
   ModeManager m(p);
   struct Tick {
     double t_s;
@@ -189,6 +190,7 @@ TEST_CASE("Mode manager without escalation stops the mode it was given") {
   p.initial_mode = E;
   p.allow_escalation = false;
   p.escalation_timeout_s = 2.0;
+  p.stop_timeout_s = 2.0;
   ModeManager m(p);
   m.OnPlanning(0.0, false);
   const auto e = m.OnPlanning(2.0, false);
@@ -202,6 +204,7 @@ TEST_CASE("The safest mode gives up an intermediate waypoint it cannot plan to, 
   ModeManagerParams p;
   p.initial_mode = K;
   p.escalation_timeout_s = 2.0;
+  p.stop_timeout_s = 2.0;
   ModeManager m(p);
   // before an intermediate waypoint: after T without a plan, a skip, and the clock restarts
   CHECK_FALSE(m.OnPlanning(0.0, false, false).has_value());
@@ -315,4 +318,41 @@ TEST_CASE("ModeManagerParams::Validate names the bad field") {
   p.efficient_guard.blocking_cost = 0.0;
   CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("efficient_guard.blocking_cost"),
                        std::invalid_argument);
+}
+
+TEST_CASE("The mission stops only after stop_timeout_s without a plan; a give-up still comes at T") {
+  ModeManagerParams p;
+  p.initial_mode = K;
+  p.escalation_timeout_s = 10.0;
+  p.stop_timeout_s = 30.0;
+  // before the final waypoint: no stop at T, nor until 30 s without a plan
+  ModeManager m(p);
+  CHECK_FALSE(m.OnPlanning(0.0, false, true).has_value());
+  CHECK_FALSE(m.OnPlanning(10.0, false, true).has_value());
+  CHECK_FALSE(m.OnPlanning(29.9, false, true).has_value());
+  CHECK_FALSE(m.stopped());
+  // a plan (a retreat, say) in that time starts the clock again
+  CHECK_FALSE(m.OnPlanning(20.0, true, true).has_value());
+  CHECK_FALSE(m.OnPlanning(20.1, false, true).has_value());
+  CHECK_FALSE(m.OnPlanning(50.0, false, true).has_value());
+  const auto stop = m.OnPlanning(50.1, false, true);
+  REQUIRE(stop.has_value());
+  CHECK(stop->reason == SwitchReason::kStop);
+  CHECK(m.stopped());
+  // before an intermediate waypoint: the give-up at T, then the stop 30 s after it
+  ModeManager w(p);
+  w.OnPlanning(0.0, false, false);
+  CHECK(w.OnPlanning(10.0, false, false)->reason == SwitchReason::kSkipWaypoint);
+  CHECK_FALSE(w.OnPlanning(10.1, false, false).has_value());
+  CHECK_FALSE(w.OnPlanning(40.0, false, false).has_value());
+  CHECK(w.OnPlanning(40.1, false, false)->reason == SwitchReason::kStop);
+  // never before T, whatever the stop timeout
+  p.stop_timeout_s = 1.0;
+  ModeManager quick(p);
+  quick.OnPlanning(0.0, false, true);
+  CHECK_FALSE(quick.OnPlanning(5.0, false, true).has_value());
+  CHECK(quick.OnPlanning(10.0, false, true)->reason == SwitchReason::kStop);
+  // the range is checked, by name
+  p.stop_timeout_s = 0.0;
+  CHECK_THROWS_WITH_AS(ModeManager{p}, doctest::Contains("stop_timeout_s"), std::invalid_argument);
 }
