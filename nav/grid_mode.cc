@@ -324,9 +324,7 @@ bool GridMode::StartRetreat(const ModeInput& in, double length_m) {
     retreat_tail_first_ = std::abs(tail) < std::abs(nose);
     const double turn = retreat_tail_first_ ? tail : nose;
     // (else it arcs onto the way back, each step rolled out and checked, as any retreat)
-    const double rate = params_.pursuit.rotate_yaw_rate_radps;
-    if (TurnClear(in, DriveCommand{0.0, std::copysign(rate, turn), 0.0},
-                  std::min(std::abs(turn) / rate, 30.0), /*unknown_blocks=*/true))
+    if (ClearSpotTurn(in, turn))
       retreat_turn_ = RetreatTurn{WrapAngle(Yaw(in.X_WR) + turn), turn > 0.0 ? 1.0 : -1.0};
   }
   ++retreats_here_;
@@ -350,12 +348,7 @@ std::optional<DriveCommand> GridMode::RetreatCommand(const ModeInput& in) {
     // the way it was checked; an overshoot (the body's yaw inertia) ends it
     if (std::abs(remaining) > kHeadingTolRad && remaining * retreat_turn_->sign > 0.0) {
       if (Rolling(in)) return DriveCommand{};
-      const double rate = std::min(pp.rotate_yaw_rate_radps, 2.0 * std::abs(remaining));
-      const DriveCommand turn{0.0, std::copysign(rate, remaining), 0.0};
-      if (!TurnClear(in, turn, std::min(std::abs(remaining) / rate, 30.0),
-                     /*unknown_blocks=*/true))
-        return std::nullopt;
-      return turn;
+      return ClearSpotTurn(in, remaining);
     }
     retreat_turn_.reset();
   }
@@ -615,6 +608,17 @@ bool GridMode::TurnClear(const ModeInput& in, const DriveCommand& turn, double t
                       params_.motion_check, blocking_W, unknown_blocks, &start);
 }
 
+std::optional<DriveCommand> GridMode::ClearSpotTurn(const ModeInput& in,
+                                                   double remaining_rad) const {
+  const double rate =
+      std::min(params_.pursuit.rotate_yaw_rate_radps, 2.0 * std::abs(remaining_rad));
+  const DriveCommand turn{0.0, std::copysign(rate, remaining_rad), 0.0};
+  if (!TurnClear(in, turn, std::min(std::abs(remaining_rad) / rate, 30.0),
+                 /*unknown_blocks=*/true))
+    return std::nullopt;
+  return turn;
+}
+
 bool GridMode::PursuitClear(const ModeInput& in, const PurePursuitParams& pp,
                             Eigen::Vector2d* blocking_W, const StraddleParams* tracks,
                             const std::vector<int>* exempt_cells) const {
@@ -731,11 +735,9 @@ GridMode::SafeChoice GridMode::Recover(const ModeInput& in, const PurePursuitPar
     // rolling forward: stop first. Reversing (below) goes on until the turn is clear here
     const bool reversing = Reversing(in);
     if (Rolling(in) && !reversing) return Settle();
-    const double rate = std::min(pp.rotate_yaw_rate_radps, 2.0 * std::abs(error));
-    const DriveCommand turn{0.0, std::copysign(rate, error), 0.0};
-    if (TurnClear(in, turn, std::min(std::abs(error) / rate, 30.0), /*unknown_blocks=*/true)) {
+    if (const auto turn = ClearSpotTurn(in, error)) {
       if (reversing) return Settle();
-      choice.cmd = turn;
+      choice.cmd = *turn;
       choice.fallback = "face_path";
       return choice;
     }
@@ -843,13 +845,10 @@ GridMode::LeadInStep GridMode::LeadInCommand(const ModeInput& in, DriveCommand* 
         *fallback = "settle";
         return LeadInStep::kCommand;
       }
-      const double rate =
-          std::min(params_.pursuit.rotate_yaw_rate_radps, 2.0 * std::abs(remaining));
-      const DriveCommand turn{0.0, std::copysign(rate, remaining), 0.0};
       *fallback = "lead_in_turn";
-      if (!TurnClear(in, turn, std::min(std::abs(remaining) / rate, 30.0), /*unknown_blocks=*/true))
-        return LeadInStep::kRefused;
-      *cmd = turn;
+      const auto turn = ClearSpotTurn(in, remaining);
+      if (!turn) return LeadInStep::kRefused;
+      *cmd = *turn;
       return LeadInStep::kCommand;
     }
     lead_in_->turning = false;

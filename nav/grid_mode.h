@@ -245,6 +245,10 @@ class GridMode final : public NavigationMode {
   /// CommandClear for a turn on the spot: the sweep with TurnTracks, the start with CheckTracks.
   bool TurnClear(const ModeInput& in, const DriveCommand& turn, double turn_s, bool unknown_blocks,
                  Eigen::Vector2d* blocking_W = nullptr) const;
+  /// The turn on the spot through `remaining_rad` (counter-clockwise positive) at the rotate
+  /// yaw rate, slowing into its end (2 × the remaining angle per second), if TurnClear holds for
+  /// the whole of it (unknown ground blocking); else nullopt.
+  std::optional<DriveCommand> ClearSpotTurn(const ModeInput& in, double remaining_rad) const;
   /// PosesClear for pure pursuit with `pp` rolled out over motion_check.horizon_s.
   bool PursuitClear(const ModeInput& in, const PurePursuitParams& pp,
                     Eigen::Vector2d* blocking_W = nullptr,
