@@ -15,6 +15,7 @@ void PurePursuitParams::Validate() const {
   CheckRange("max_curvature_per_m", max_curvature_per_m, 0.001, 100.0);
   CheckRange("regulated_min_radius_m", regulated_min_radius_m, 0.0, 100.0);
   CheckRange("approach_distance_m", approach_distance_m, 0.0, 100.0);
+  CheckRange("curvature_lookahead_m", curvature_lookahead_m, 0.0, 50.0);
   CheckRange("min_speed_mps", min_speed_mps, 0.0, 5.0);
   CheckRange("goal_tolerance_m", goal_tolerance_m, 0.01, 10.0);
   CheckRange("search_window_m", search_window_m, 0.5, 100.0);
@@ -82,9 +83,22 @@ PurePursuitOutput PurePursuitStep(const Eigen::Isometry2d& X_WR, const Path2& pa
   if (c_R.x() < 0.0) kappa = (c_R.y() >= 0.0 ? 1.0 : -1.0) * params.max_curvature_per_m;
   kappa = std::clamp(kappa, -params.max_curvature_per_m, params.max_curvature_per_m);
 
-  // regulated speed: tight turns, then the approach to the end
+  // regulated speed: tight turns (the steering's curvature, or the path's bend ahead), then the
+  // approach to the end
   double v = target_speed_mps;
-  const double radius = std::abs(kappa) > 1e-12 ? 1.0 / std::abs(kappa) : 1e12;
+  double kappa_reg = kappa;
+  if (params.curvature_lookahead_m > 0.0) {
+    const Eigen::Vector2d q_W =
+        out.remaining_m < params.curvature_lookahead_m
+            ? path_W.back()
+            : PointAtArcLength(path_W, proj.arc_length_m + params.curvature_lookahead_m);
+    const Eigen::Vector2d q_R = X_WR.inverse() * q_W;
+    const double q2 = q_R.squaredNorm();
+    kappa_reg = q2 > 1e-12 ? 2.0 * q_R.y() / q2 : 0.0;
+    if (q_R.x() < 0.0) kappa_reg = params.max_curvature_per_m;
+    kappa_reg = std::min(std::abs(kappa_reg), params.max_curvature_per_m);
+  }
+  const double radius = std::abs(kappa_reg) > 1e-12 ? 1.0 / std::abs(kappa_reg) : 1e12;
   if (radius < params.regulated_min_radius_m) v *= radius / params.regulated_min_radius_m;
   const double approach = std::min(to_end, out.remaining_m + proj.distance_m);
   if (params.approach_distance_m > 0.0 && approach < params.approach_distance_m)

@@ -25,6 +25,19 @@ struct PurePursuitParams {
   double regulated_min_radius_m{
       4.0};                         ///< below this turn radius the speed scales by r / it, 0..100
   double approach_distance_m{2.0};  ///< within this of the end the speed scales by distance / it
+  /// The turn radius the speed is regulated by: 0 = the steering's own (toward the carrot, at
+  /// the dynamic look-ahead); else toward a point this far along the path (Nav2 RPP's
+  /// use_fixed_curvature_lookahead / curvature_lookahead_dist), 0..50 m. At a short look-ahead the
+  /// steering curvature is mostly the correction of a small offset, not the path's bend: the
+  /// conservative mode's 1 m look-ahead at 0.5 m/s reads a carrot 0.13 m to the side as a 4 m
+  /// turn and slows, so on challenging ground it drives below 0.3 m/s for 100 s of 370 (mixed
+  /// conservative seeds 1-10). Off by default: at 3 m for both grid modes that became 31 s and
+  /// the runs 6-9 % faster (mixed multi 659 s, mixed conservative 1067 s, Gale multi 526 s), but
+  /// 4 of the 20 conservative runs failed (three rock strikes, one stuck) against none; for the
+  /// conservative mode alone, mixed multi gave 2 of 10 arrivals 3.3-3.8 m off the goal and Gale
+  /// multi no gain (582 s). The slowing it removes keeps a rover that is off its path slow until
+  /// it is back on the ground the planner checked.
+  double curvature_lookahead_m{0.0};
   double min_speed_mps{0.1};        ///< floor of the regulated speed before the goal, 0..5
   double goal_tolerance_m{0.3};     ///< the end counts as reached within this distance, 0.01..10
   double search_window_m{8.0};      ///< progress search beyond the last projection, 0.5..100
@@ -43,6 +56,7 @@ struct PurePursuitParams {
     a->Visit("max_curvature_per_m", &max_curvature_per_m);
     a->Visit("regulated_min_radius_m", &regulated_min_radius_m);
     a->Visit("approach_distance_m", &approach_distance_m);
+    a->Visit("curvature_lookahead_m", &curvature_lookahead_m);
     a->Visit("min_speed_mps", &min_speed_mps);
     a->Visit("goal_tolerance_m", &goal_tolerance_m);
     a->Visit("search_window_m", &search_window_m);

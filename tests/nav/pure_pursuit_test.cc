@@ -219,3 +219,39 @@ TEST_CASE("Pure pursuit with turning on the spot off arcs at the curvature clamp
   CHECK(o.cmd.v_mps > 0.0);
   CHECK(o.cmd.curvature_per_m == doctest::Approx(1.2));
 }
+
+TEST_CASE(
+    "With a curvature look-ahead, an offset from a straight path keeps full speed while a bend "
+    "still slows the rover by its own radius") {
+  PurePursuitParams p;
+  p.lookahead_gain_s = 1.5;
+  p.min_lookahead_m = 1.0;
+  p.max_lookahead_m = 2.0;
+  p.max_curvature_per_m = 0.5;
+  p.regulated_min_radius_m = 4.0;
+  const Path2 straight{{0, 0}, {30, 0}};
+  // 0.2 m to the side of a straight path at 0.5 m/s: the carrot 1 m ahead reads as a 2.6 m turn
+  PurePursuitState s0;
+  const auto steer = rover::nav::PurePursuitStep(MakePose2(5, 0.2, 0), straight, 0.5, 0.5, p, &s0);
+  const double carrot_radius = (1.0 + 0.04) / (2 * 0.2);  // d² / 2y
+  CHECK(steer.cmd.v_mps == doctest::Approx(0.5 * carrot_radius / 4.0).epsilon(0.02));
+  p.curvature_lookahead_m = 3.0;
+  PurePursuitState s1;
+  const auto reg = rover::nav::PurePursuitStep(MakePose2(5, 0.2, 0), straight, 0.5, 0.5, p, &s1);
+  // the point 3 m along: radius (9 + 0.04) / 0.4 = 22.6 m, above the 4 m: no regulation
+  CHECK(reg.cmd.v_mps == doctest::Approx(0.5));
+  // the steering itself is unchanged
+  CHECK(reg.cmd.curvature_per_m == doctest::Approx(steer.cmd.curvature_per_m));
+  // on a 2.5 m circle, tangent to it, the point 3 m along lies on the circle: radius 2.5 m
+  const Path2 circle = Arc({0, 2.5}, 2.5, -M_PI / 2, M_PI / 2, 0.05);
+  PurePursuitState s2;
+  const auto bend = rover::nav::PurePursuitStep(MakePose2(0, 0, 0), circle, 0.5, 0.5, p, &s2);
+  CHECK(bend.cmd.v_mps == doctest::Approx(0.5 * 2.5 / 4.0).epsilon(0.02));
+  CHECK_THROWS_WITH_AS(
+      [&] {
+        PurePursuitParams bad = p;
+        bad.curvature_lookahead_m = 51.0;
+        bad.Validate();
+      }(),
+      doctest::Contains("curvature_lookahead_m"), std::invalid_argument);
+}
