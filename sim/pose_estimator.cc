@@ -1,5 +1,6 @@
 #include "sim/pose_estimator.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace rover::sim {
@@ -16,6 +17,31 @@ WheelEncoders ReadEncoders(const RoverState& state) {
 double PoseEstimate::yaw_rad() const {
   const Eigen::Vector3d x = X_WR.linear().col(0);
   return std::atan2(x.y(), x.x());
+}
+
+Eigen::Vector3d PredictedGroundVelocity(const OdometryParams& p, const Eigen::Matrix3d& R_WR,
+                                        const Eigen::Vector3d& v_wheels_R) {
+  const double u = v_wheels_R.x();
+  if (std::abs(u) < 1e-6) return v_wheels_R;  // standing or turning on the spot
+  // gravity per unit weight in the rover frame: along the heading (x) and across it (y)
+  const Eigen::Vector3d down_R = R_WR.transpose() * Eigen::Vector3d(0.0, 0.0, -1.0);
+  const double normal = std::max(0.2, -down_R.z());  // cos of the tilt; a rover past 78° is lost
+  // the traction the wheels must give in the direction of travel, per μN: gravity's pull back
+  // along it and the rolling resistance; the slip ratio that gives it, clamped at the peak
+  const double dir = u > 0.0 ? 1.0 : -1.0;
+  const double demand =
+      (-dir * down_R.x() / normal + p.believed_rolling_resistance) / p.believed_friction;
+  const double slip = std::clamp(p.believed_slip_at_peak * demand, -p.believed_slip_at_peak,
+                                 p.believed_slip_at_peak);
+  // slip = (ωr − v) / max(|v|, v_ref): v = ωr / (1 + slip) above the reference speed
+  double v = u / (1.0 + slip);
+  if (std::abs(v) < p.believed_reference_speed_mps)
+    v = u - dir * slip * p.believed_reference_speed_mps;
+  if (v * u < 0.0) v = 0.0;  // slip does not reverse the motion
+  // sideways: gravity across the heading, held by a slip angle toward the downhill side
+  const double side = std::clamp(down_R.y() / normal / p.believed_friction, -1.0, 1.0);
+  const double drift = std::tan(p.believed_slip_angle_rad * side);
+  return {v, v_wheels_R.y() + std::abs(v) * drift, v_wheels_R.z()};
 }
 
 PoseEstimator::PoseEstimator(const RoverModel& model, const Eigen::Isometry3d& X_WR0,
@@ -45,6 +71,7 @@ void PoseEstimator::Update(const ImuSample& imu, const WheelEncoders& encoders, 
            Eigen::Vector3d(std::cos(encoders.steer_rad[i]), std::sin(encoders.steer_rad[i]), 0.0);
   }
   v_R /= RoverModel::kNumWheels;
+  if (model_.odometry.predict_slip) v_R = PredictedGroundVelocity(model_.odometry, R, v_R);
   if (scale_ != 1.0) v_R *= scale_;
   estimate_.v_R_mps = v_R;
   // attitude: gyro integration (body rates), then a small pull of roll/pitch toward gravity. The

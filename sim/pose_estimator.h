@@ -8,6 +8,16 @@
 /// gyro bias; position drifts with slip (the encoders count spin, not ground distance) and with
 /// the radius error. The truth stays in World; this never reads it.
 ///
+/// Slip prediction (OdometryParams::predict_slip): the spin counts ground the wheels did not
+/// cover. The soil's slip law (SoilParams) needs a slip ratio of slip_at_peak · tan θ / μ to
+/// hold a rover on a slope θ against gravity, so on the wheels' spin alone dead reckoning erred
+/// by 5 % on a 10° slope and 10 % on a 20° descent (the efficient mode's 2 m/s down the first
+/// challenging zone's exit slope on mixed lost about 1 m there). The odometry takes that slip
+/// off, and the sideways slip angle that holds a rover across a slope, from the estimated
+/// attitude and its own beliefs about the soil (OdometryParams::believed_*, not the simulated
+/// soil's own parameters). What it cannot know stays: a wheel on a rock or against a step, slip
+/// past the friction's reach, and the radius error.
+///
 /// Measured drift (`rover bench sim`, default rover, 2 m/s over 100 m, seeds 1–3, |estimated −
 /// true| horizontal position at the end per 100 m driven; mean (worst seed)): flat ground
 /// straight 0.42 m (1.13 m), flat weaving ±0.2 rad/s 0.39 m (1.04 m); rough ground (±0.1 m
@@ -39,6 +49,14 @@ struct PoseEstimate {
   double turned_rad{0.0};            ///< heading change, |gyro yaw rate| integrated
   double yaw_rad() const;
 };
+
+/// The ground velocity (rover frame) the odometry's wheel–soil model predicts for the wheels'
+/// rolling velocity v_wheels_R at attitude R_WR (OdometryParams::believed_*): the slip ratio that
+/// gives the traction gravity's pull along the heading and the rolling resistance demand, and
+/// the slip angle that holds gravity's pull across it (the rover crabs downhill), each clamped
+/// at the believed peak. A model of SoilParams' slip law with the estimator's own parameters.
+Eigen::Vector3d PredictedGroundVelocity(const OdometryParams& p, const Eigen::Matrix3d& R_WR,
+                                        const Eigen::Vector3d& v_wheels_R);
 
 class PoseEstimator {
  public:

@@ -116,6 +116,11 @@ void OdometryParams::Validate() const {
   CheckRange("wheel_speed_noise_frac", wheel_speed_noise_frac, 0.0, 1.0);
   CheckRange("radius_error_frac", radius_error_frac, 0.0, 0.5);
   CheckRange("attitude_gain", attitude_gain, 0.0, 1.0);
+  CheckRange("believed_friction", believed_friction, 1e-3, 2.0);
+  CheckRange("believed_slip_at_peak", believed_slip_at_peak, 1e-3, 1.0);
+  CheckRange("believed_slip_angle_rad", believed_slip_angle_rad, 1e-3, 1.0);
+  CheckRange("believed_rolling_resistance", believed_rolling_resistance, 0.0, 1.0);
+  CheckRange("believed_reference_speed_mps", believed_reference_speed_mps, 1e-3, 10.0);
 }
 
 void ModeLoad::Validate() const {

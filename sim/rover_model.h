@@ -300,12 +300,38 @@ struct OdometryParams {
   double wheel_speed_noise_frac{0.01};  ///< σ of the per-sample relative wheel-speed error
   double radius_error_frac{0.005};      ///< σ of the fixed relative error of the assumed radius
   double attitude_gain{0.005};           ///< complementary filter: weight of gravity per update
+  /// Slip prediction (sim/pose_estimator.h): the odometry takes off the slip its own wheel–soil
+  /// model predicts for the load gravity and rolling resistance put on the wheels at the
+  /// estimated attitude. The model's parameters are the estimator's beliefs, not the soil's
+  /// (SoilParams): false = the wheels' spin as it is. Off by default: it takes dead reckoning's
+  /// error on a 20° descent from 10.6 % to 0.2 % of the distance, and mixed multi seeds 1-10
+  /// ended 1.46 m off the goal on average (max 2.56) against 1.89 (2.87), but the runs did not
+  /// gain: multi-mode over seeds 1-20 arrived 37 of 40 times against 38, the conservative
+  /// baselines of seeds 1-10 18 of 20 against 20, and the mixed time ratio went 0.64 → 0.66.
+  /// What still ends runs is the map (no path, rock steps), not the estimate's drift.
+  bool predict_slip{false};
+  double believed_friction{0.6};        ///< μ believed, (0, 2]: Mars regolith, tan 31°
+  double believed_slip_at_peak{0.15};   ///< slip ratio at full traction believed, (0, 1]
+  double believed_slip_angle_rad{0.15}; ///< slip angle at full lateral force believed, (0, 1]
+  /// Rolling resistance believed to load the contact, per μN of traction, [0, 1]. 0: in this
+  /// soil model the resistance is a torque at the axle (SoilParams::rolling_resistance), paid in
+  /// motor torque and energy but needing no traction from the ground, so it adds no slip (with
+  /// 0.06, mixed multi's efficient stretches were estimated 1.5 % short, 7 of 10 runs ending
+  /// 3.4-5 m off the goal). A soil whose resistance loads the contact would set it.
+  double believed_rolling_resistance{0.0};
+  double believed_reference_speed_mps{0.25};  ///< slip regularisation believed, (0, 10]
 
   template <class A>
   void Serialize(A* a) {
     a->Visit("wheel_speed_noise_frac", &wheel_speed_noise_frac);
     a->Visit("radius_error_frac", &radius_error_frac);
     a->Visit("attitude_gain", &attitude_gain);
+    a->Visit("predict_slip", &predict_slip);
+    a->Visit("believed_friction", &believed_friction);
+    a->Visit("believed_slip_at_peak", &believed_slip_at_peak);
+    a->Visit("believed_slip_angle_rad", &believed_slip_angle_rad);
+    a->Visit("believed_rolling_resistance", &believed_rolling_resistance);
+    a->Visit("believed_reference_speed_mps", &believed_reference_speed_mps);
   }
   void Validate() const;
 };

@@ -87,5 +87,61 @@ TEST_CASE("The estimate counts the heading change turned, both ways, and the dis
   CHECK(sim.estimate().distance_m < 0.5);  // turning on the spot drives (nearly) nowhere
 }
 
+TEST_CASE("The slip prediction follows the wheel-soil law: slower uphill, faster downhill, "
+          "crabbing downhill across a slope") {
+  OdometryParams p;  // μ 0.6, slip at peak 0.15, v_ref 0.25 m/s
+  p.believed_rolling_resistance = 0.06;  // a soil whose resistance loads the contact
+  auto pitched = [](double nose_up_deg) {  // +y axis rotation by -pitch raises the nose
+    return Eigen::AngleAxisd(-nose_up_deg * M_PI / 180, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  };
+  const Eigen::Vector3d u(1.0, 0.0, 0.0);
+  // level: the rolling resistance alone, slip 0.15 × 0.06 / 0.6 = 0.015
+  CHECK(PredictedGroundVelocity(p, Eigen::Matrix3d::Identity(), u).x() ==
+        doctest::Approx(1.0 / 1.015));
+  // 10° up: slip 0.15 (tan 10° + 0.06) / 0.6; 10° down: 0.15 (0.06 − tan 10°) / 0.6 < 0
+  const double up = 0.15 * (std::tan(10 * M_PI / 180) + 0.06) / 0.6;
+  const double down = 0.15 * (0.06 - std::tan(10 * M_PI / 180)) / 0.6;
+  CHECK(PredictedGroundVelocity(p, pitched(10), u).x() == doctest::Approx(1.0 / (1 + up)));
+  CHECK(PredictedGroundVelocity(p, pitched(-10), u).x() == doctest::Approx(1.0 / (1 + down)));
+  CHECK(PredictedGroundVelocity(p, pitched(-10), u).x() > 1.0);
+  // backing down the same 10° slope (nose up, moving tail first) is the downhill case
+  CHECK(PredictedGroundVelocity(p, pitched(10), -u).x() == doctest::Approx(-1.0 / (1 + down)));
+  // beyond the friction's reach the slip is clamped at the peak: 40° up, v = 1 / 1.15
+  CHECK(PredictedGroundVelocity(p, pitched(40), u).x() == doctest::Approx(1.0 / 1.15));
+  // below the reference speed the law is an offset: v = u − slip · v_ref
+  const Eigen::Vector3d slow(0.1, 0.0, 0.0);
+  CHECK(PredictedGroundVelocity(p, pitched(10), slow).x() == doctest::Approx(0.1 - up * 0.25));
+  // standing or turning on the spot: nothing to predict
+  CHECK(PredictedGroundVelocity(p, pitched(10), Eigen::Vector3d::Zero()).norm() == 0.0);
+  // across a 10° slope falling to the rover's left (+y): it crabs left at tan(0.15 tan 10° / 0.6)
+  const Eigen::Matrix3d rolled =
+      Eigen::AngleAxisd(-10 * M_PI / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const Eigen::Vector3d crab = PredictedGroundVelocity(p, rolled, u);
+  CHECK(crab.y() > 0.0);
+  CHECK(crab.y() / crab.x() == doctest::Approx(std::tan(0.15 * std::tan(10 * M_PI / 180) / 0.6)));
+}
+
+TEST_CASE("On a 20° descent the slip prediction keeps dead reckoning within 3 % of the distance, "
+          "where the wheels' spin alone errs by 10 %") {
+  const TerrainModel t = PlaneTerrain(40, 14, -20.0, 20.0);
+  double error_pct[2] = {0, 0};
+  for (int predict = 0; predict < 2; ++predict) {
+    RoverModel m;
+    m.odometry.predict_slip = predict == 1;
+    RoverSim sim(t, m, RoverSimParams{}, {5, 7, 0});
+    sim.SetCommand({2.0, 0.0});
+    while (sim.truth().X_WR.translation().x() < 35.0 && sim.time_s() < 30.0)
+      REQUIRE(sim.Step() == StepStatus::kOk);
+    const double distance = sim.truth().X_WR.translation().x() - 5.0;
+    error_pct[predict] =
+        100 * (sim.estimate().X_WR.translation() - sim.truth().X_WR.translation()).head<2>().norm() /
+        distance;
+  }
+  MESSAGE("20 deg descent at 2 m/s: " << error_pct[0] << " % of the distance on the wheels' spin, "
+                                      << error_pct[1] << " % with the slip prediction");
+  CHECK(error_pct[0] > 8.0);
+  CHECK(error_pct[1] < 3.0);
+}
+
 }  // namespace
 }  // namespace rover::sim
