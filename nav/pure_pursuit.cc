@@ -16,6 +16,7 @@ void PurePursuitParams::Validate() const {
   CheckRange("regulated_min_radius_m", regulated_min_radius_m, 0.0, 100.0);
   CheckRange("approach_distance_m", approach_distance_m, 0.0, 100.0);
   CheckRange("curvature_lookahead_m", curvature_lookahead_m, 0.0, 50.0);
+  CheckRange("cross_track_slow_m", cross_track_slow_m, 0.0, 10.0);
   CheckRange("min_speed_mps", min_speed_mps, 0.0, 5.0);
   CheckRange("goal_tolerance_m", goal_tolerance_m, 0.01, 10.0);
   CheckRange("search_window_m", search_window_m, 0.5, 100.0);
@@ -100,6 +101,8 @@ PurePursuitOutput PurePursuitStep(const Eigen::Isometry2d& X_WR, const Path2& pa
   }
   const double radius = std::abs(kappa_reg) > 1e-12 ? 1.0 / std::abs(kappa_reg) : 1e12;
   if (radius < params.regulated_min_radius_m) v *= radius / params.regulated_min_radius_m;
+  if (params.cross_track_slow_m > 0.0 && proj.distance_m > params.cross_track_slow_m)
+    v *= params.cross_track_slow_m / proj.distance_m;
   const double approach = std::min(to_end, out.remaining_m + proj.distance_m);
   if (params.approach_distance_m > 0.0 && approach < params.approach_distance_m)
     v *= approach / params.approach_distance_m;

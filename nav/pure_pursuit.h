@@ -38,6 +38,14 @@ struct PurePursuitParams {
   /// multi no gain (582 s). The slowing it removes keeps a rover that is off its path slow until
   /// it is back on the ground the planner checked.
   double curvature_lookahead_m{0.0};
+  /// Off the path by more than this, the speed scales by this / the cross-track distance: the
+  /// slowing a short look-ahead's curvature gave a rover that left its path, without its reading
+  /// a path's small wiggle as a turn. 0 = off, 0..10 m. Off by default: at 0.1 m with
+  /// curvature_lookahead_m 3 m in the conservative mode, the conservative runs of mixed and Gale
+  /// seeds 1-10 all arrived with no hazard (mixed 1101 s against 1130, Gale 609 s against 692),
+  /// but multi-mode got 17 of 20 (rock steps on mixed rock 16652 and Gale rock 21966, one arrival
+  /// 3.23 m off the goal) against 20 of 20.
+  double cross_track_slow_m{0.0};
   double min_speed_mps{0.1};        ///< floor of the regulated speed before the goal, 0..5
   double goal_tolerance_m{0.3};     ///< the end counts as reached within this distance, 0.01..10
   double search_window_m{8.0};      ///< progress search beyond the last projection, 0.5..100
@@ -57,6 +65,7 @@ struct PurePursuitParams {
     a->Visit("regulated_min_radius_m", &regulated_min_radius_m);
     a->Visit("approach_distance_m", &approach_distance_m);
     a->Visit("curvature_lookahead_m", &curvature_lookahead_m);
+    a->Visit("cross_track_slow_m", &cross_track_slow_m);
     a->Visit("min_speed_mps", &min_speed_mps);
     a->Visit("goal_tolerance_m", &goal_tolerance_m);
     a->Visit("search_window_m", &search_window_m);

@@ -255,3 +255,26 @@ TEST_CASE(
       }(),
       doctest::Contains("curvature_lookahead_m"), std::invalid_argument);
 }
+
+TEST_CASE("With a cross-track slowing, a rover off its path slows by the margin over its offset") {
+  PurePursuitParams p;
+  p.min_lookahead_m = 1.0;
+  p.max_lookahead_m = 2.0;
+  p.regulated_min_radius_m = 4.0;
+  p.curvature_lookahead_m = 3.0;
+  p.cross_track_slow_m = 0.1;
+  const Path2 straight{{0, 0}, {30, 0}};
+  auto speed_at = [&](double offset_m) {
+    PurePursuitState s;
+    return rover::nav::PurePursuitStep(MakePose2(5, offset_m, 0), straight, 0.5, 0.5, p, &s)
+        .cmd.v_mps;
+  };
+  CHECK(speed_at(0.05) == doctest::Approx(0.5));         // within the margin: full speed
+  CHECK(speed_at(0.2) == doctest::Approx(0.5 * 0.1 / 0.2));  // twice the margin: half speed
+  CHECK(speed_at(0.4) == doctest::Approx(0.5 * 0.1 / 0.4));
+  p.cross_track_slow_m = 0.0;
+  CHECK(speed_at(0.4) > 0.45);  // off: only the bend 3 m ahead regulates
+  p.cross_track_slow_m = 11.0;
+  CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("cross_track_slow_m"),
+                       std::invalid_argument);
+}
