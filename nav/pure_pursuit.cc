@@ -8,6 +8,18 @@
 
 namespace rover::nav {
 
+namespace {
+
+/// The arc's curvature from the rover to a point c_R in its frame, 2·y/d², clamped to ±max_k;
+/// full lock toward a point behind the rover.
+double CurvatureToward(const Eigen::Vector2d& c_R, double max_k) {
+  const double d2 = c_R.squaredNorm();
+  if (c_R.x() < 0.0) return (c_R.y() >= 0.0 ? 1.0 : -1.0) * max_k;
+  return std::clamp(d2 > 1e-12 ? 2.0 * c_R.y() / d2 : 0.0, -max_k, max_k);
+}
+
+}  // namespace
+
 void PurePursuitParams::Validate() const {
   CheckRange("lookahead_gain_s", lookahead_gain_s, 0.0, 10.0);
   CheckRange("min_lookahead_m", min_lookahead_m, 0.1, 20.0);
@@ -80,9 +92,7 @@ PurePursuitOutput PurePursuitStep(const Eigen::Isometry2d& X_WR, const Path2& pa
       return out;
     }
   }
-  double kappa = d2 > 1e-12 ? 2.0 * c_R.y() / d2 : 0.0;
-  if (c_R.x() < 0.0) kappa = (c_R.y() >= 0.0 ? 1.0 : -1.0) * params.max_curvature_per_m;
-  kappa = std::clamp(kappa, -params.max_curvature_per_m, params.max_curvature_per_m);
+  const double kappa = CurvatureToward(c_R, params.max_curvature_per_m);
 
   // regulated speed: tight turns (the steering's curvature, or the path's bend ahead), then the
   // approach to the end
@@ -93,11 +103,7 @@ PurePursuitOutput PurePursuitStep(const Eigen::Isometry2d& X_WR, const Path2& pa
         out.remaining_m < params.curvature_lookahead_m
             ? path_W.back()
             : PointAtArcLength(path_W, proj.arc_length_m + params.curvature_lookahead_m);
-    const Eigen::Vector2d q_R = X_WR.inverse() * q_W;
-    const double q2 = q_R.squaredNorm();
-    kappa_reg = q2 > 1e-12 ? 2.0 * q_R.y() / q2 : 0.0;
-    if (q_R.x() < 0.0) kappa_reg = params.max_curvature_per_m;
-    kappa_reg = std::min(std::abs(kappa_reg), params.max_curvature_per_m);
+    kappa_reg = CurvatureToward(X_WR.inverse() * q_W, params.max_curvature_per_m);
   }
   const double radius = std::abs(kappa_reg) > 1e-12 ? 1.0 / std::abs(kappa_reg) : 1e12;
   if (radius < params.regulated_min_radius_m) v *= radius / params.regulated_min_radius_m;
