@@ -14,11 +14,6 @@ WheelEncoders ReadEncoders(const RoverState& state) {
   return e;
 }
 
-double PoseEstimate::yaw_rad() const {
-  const Eigen::Vector3d x = X_WR.linear().col(0);
-  return std::atan2(x.y(), x.x());
-}
-
 Eigen::Vector3d PredictedGroundVelocity(const OdometryParams& p, const Eigen::Matrix3d& R_WR,
                                         const Eigen::Vector3d& v_wheels_R) {
   const double u = v_wheels_R.x();

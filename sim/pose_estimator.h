@@ -30,6 +30,7 @@
 
 #include "sim/imu.h"
 #include "sim/rover_model.h"
+#include "sim/world.h"
 
 namespace rover::sim {
 
@@ -47,7 +48,9 @@ struct PoseEstimate {
   Eigen::Vector3d v_R_mps{0, 0, 0};  ///< odometry velocity, rover frame
   double distance_m{0.0};            ///< odometry path length
   double turned_rad{0.0};            ///< heading change, |gyro yaw rate| integrated
-  double yaw_rad() const;
+  double yaw_rad() const { return YawOf(X_WR); }
+  double roll_rad() const { return RollOf(X_WR); }
+  double pitch_rad() const { return PitchOf(X_WR); }
 };
 
 /// The ground velocity (rover frame) the odometry's wheel–soil model predicts for the wheels'

@@ -30,16 +30,16 @@ void WorldParams::Validate() const {
   CheckRange("ray_threads", ray_threads, 1, 16);
 }
 
-double RoverState::yaw_rad() const {
+double YawOf(const Eigen::Isometry3d& X_WR) {
   const Eigen::Vector3d x = X_WR.linear().col(0);
   return std::atan2(x.y(), x.x());
 }
-double RoverState::pitch_rad() const {
+double PitchOf(const Eigen::Isometry3d& X_WR) {
   // positive nose down (FLU, rotation about +y)
   const Eigen::Vector3d x = X_WR.linear().col(0);
   return -std::asin(std::clamp(x.z(), -1.0, 1.0));
 }
-double RoverState::roll_rad() const {
+double RollOf(const Eigen::Isometry3d& X_WR) {
   const Eigen::Vector3d y = X_WR.linear().col(1);
   const Eigen::Vector3d z = X_WR.linear().col(2);
   return std::atan2(y.z(), z.z());

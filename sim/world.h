@@ -98,6 +98,12 @@ struct WheelState {
   Eigen::Vector3d contact_W{0, 0, 0};
 };
 
+/// Attitude angles of a rover frame (FLU): yaw of the x axis about +z, pitch positive nose down,
+/// roll positive right side down; shared by the truth (RoverState) and the estimate.
+double YawOf(const Eigen::Isometry3d& X_WR);
+double PitchOf(const Eigen::Isometry3d& X_WR);
+double RollOf(const Eigen::Isometry3d& X_WR);
+
 /// The rover's state after a step (truth: for metrics, the safety monitor and sensors).
 struct RoverState {
   double t_s{0.0};
@@ -109,9 +115,9 @@ struct RoverState {
   DriveCommand applied;          ///< the command after the acceleration limits
   std::array<WheelState, RoverModel::kNumWheels> wheels;
 
-  double yaw_rad() const;
-  double roll_rad() const;
-  double pitch_rad() const;
+  double yaw_rad() const { return YawOf(X_WR); }
+  double roll_rad() const { return RollOf(X_WR); }
+  double pitch_rad() const { return PitchOf(X_WR); }
   /// Speed along the rover's x axis.
   double forward_speed_mps() const;
 };

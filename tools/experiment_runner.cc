@@ -809,7 +809,8 @@ RunMetrics RunTraverse(const RunRequest& req, const ProgressFn& progress) {
          << "," << Fmt(out.cmd.v_mps) << "," << Fmt(out.cmd.omega_radps) << ","
          << nav::ToString(navigator.active_mode()) << "," << ClassName(last_class) << ","
          << ClassName(ToNavClass(terrain.ClassAt(p_true))) << "," << Fmt(power.total_w(), 2) << ","
-         << Fmt(rsim.energy().total_wh()) << "," << Fmt(m.final_goal_distance_m, 2) << "\n";
+         << Fmt(rsim.energy().total_wh()) << "," << Fmt(m.final_goal_distance_m, 2) << ","
+         << Fmt(est.roll_rad()) << "," << Fmt(est.pitch_rad()) << "\n";
     if (progress && tick % static_cast<int>(rp.control_rate_hz) == 0)
       progress(t, m.final_goal_distance_m, navigator.active_mode());
   }

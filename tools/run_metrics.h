@@ -172,7 +172,7 @@ struct RunMetrics {
 };
 
 /// trajectory.csv columns, in order (header row = these names).
-inline constexpr std::array<const char*, 19> kTrajectoryColumns{"t_s",
+inline constexpr std::array<const char*, 21> kTrajectoryColumns{"t_s",
                                                                 "x_m",
                                                                 "y_m",
                                                                 "z_m",
@@ -190,6 +190,8 @@ inline constexpr std::array<const char*, 19> kTrajectoryColumns{"t_s",
                                                                 "true_class",
                                                                 "power_w",
                                                                 "energy_wh",
-                                                                "goal_distance_m"};
+                                                                "goal_distance_m",
+                                                                "est_roll_rad",
+                                                                "est_pitch_rad"};
 
 }  // namespace rover::tools

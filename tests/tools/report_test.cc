@@ -76,9 +76,9 @@ std::string TrajectoryCsv(
   for (const auto& [t, x, mode, cls] : rows) {
     std::ostringstream o;
     // t x y z yaw roll pitch est_x est_y est_yaw speed cmd_v cmd_w mode class true_class power
-    // energy goal_distance
+    // energy goal_distance est_roll est_pitch
     o << t << "," << x << ",0.5,0,0,0,0," << x << ",0.5,0,0.4,0.4,0," << mode << "," << cls << ","
-      << cls << "," << 100 + t << "," << t / 36 << "," << 50 - x << "\n";
+      << cls << "," << 100 + t << "," << t / 36 << "," << 50 - x << ",0,0\n";
     s += o.str();
   }
   return s;
@@ -292,6 +292,23 @@ TEST_CASE("A malformed trajectory.csv is reported with its line and column") {
   WriteText(tmp.path / "t2.csv", "t_s,x_m\n0,0\n");
   CHECK_THROWS_WITH_AS(ReadTrajectoryCsv(tmp.path / "t2.csv"), doctest::Contains("no column 'y_m'"),
                        std::runtime_error);
+}
+
+TEST_CASE("A trajectory.csv written before the estimated-attitude columns still reads") {
+  TempDir tmp;
+  // the 19 columns of earlier runs: columns are found by name, so run directories from before
+  // est_roll_rad and est_pitch_rad were added still report
+  std::string header;
+  for (std::size_t i = 0; i + 2 < kTrajectoryColumns.size(); ++i)
+    header += std::string(i ? "," : "") + kTrajectoryColumns[i];
+  REQUIRE(std::string(kTrajectoryColumns[kTrajectoryColumns.size() - 2]) == "est_roll_rad");
+  WriteText(tmp.path / "trajectory.csv",
+            header + "\n0,1,0.5,0,0,0,0,1,0.5,0,0.4,0.4,0,safe,rocky,rocky,100,0,49\n" +
+                "0.1,1.04,0.5,0,0,0,0,1.04,0.5,0,0.4,0.4,0,safe,rocky,rocky,101,0.01,48.96\n");
+  const Trajectory tr = ReadTrajectoryCsv(tmp.path / "trajectory.csv");
+  REQUIRE(tr.t_s.size() == 2u);
+  CHECK(tr.x_m[1] == doctest::Approx(1.04));
+  CHECK(tr.power_w[1] == doctest::Approx(101.0));
 }
 
 TEST_CASE("WriteReport writes Markdown, CSV and PNG plots") {
