@@ -299,7 +299,18 @@ struct ImuParams {
 struct OdometryParams {
   double wheel_speed_noise_frac{0.01};  ///< σ of the per-sample relative wheel-speed error
   double radius_error_frac{0.005};      ///< σ of the fixed relative error of the assumed radius
-  double attitude_gain{0.005};           ///< complementary filter: weight of gravity per update
+  /// Complementary filter: weight of the measured vertical per update (100 Hz), [0, 1]; its time
+  /// constant is the IMU period over it, 20 s. The gyro (bias 1°/h) drifts 0.006° in 20 s, while
+  /// the accelerometer's vertical on a moving rover errs by degrees: Mars' gravity is small, so
+  /// an acceleration or slip the odometry does not see (0.2 m/s² is 3.1°) and contact spikes tilt
+  /// it. At 0.005 (2 s) the estimate followed them: roll and pitch erred 0.3-0.5° (σ, up to 2°)
+  /// on mixed, 7-15 cm of height at the elevation map's 8-10 m, and the maps' seams grew phantom
+  /// steps the conservative mode stopped and replanned at (navigation on the true pose took
+  /// mixed multi seeds 1-10 from 727 s to 659 s). At 0.0005 the error is 0.1-0.2° (σ), and over
+  /// seeds 1-20 mixed multi took 681 s (19/20) against 773 s (19/20), Gale multi 529 s (20/20)
+  /// against 581 s on seeds 1-10, the conservative baselines 1100 s against 1136 s on mixed and
+  /// 633 s against 681 s on Gale (39/40 against 40/40).
+  double attitude_gain{0.0005};
   /// Slip prediction (sim/pose_estimator.h): the odometry takes off the slip its own wheel–soil
   /// model predicts for the load gravity and rolling resistance put on the wheels at the
   /// estimated attitude. The model's parameters are the estimator's beliefs, not the soil's

@@ -2,6 +2,7 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "sim/rover_sim.h"
@@ -53,6 +54,45 @@ TEST_CASE("Dead reckoning drifts by less than 4 % of the distance on a 50 m driv
   CHECK(error / distance < 0.04);  // measured 2.4 m per 100 m: slip on the 3 deg slope
   CHECK(error > 0.0);              // the estimate is not the truth
   CHECK(yaw_error < 0.5 * M_PI / 180);
+}
+
+// angle between the estimate's up axis and the world's (its tilt error on a level rover), degrees
+double TiltErrorDeg(const PoseEstimate& e) {
+  return std::acos(std::clamp(e.X_WR.linear()(2, 2), -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+TEST_CASE("The attitude filter trusts the gyro over a moving rover's apparent vertical: an "
+          "unmodelled acceleration for 2 s tilts the estimate by a tenth of its error, and a "
+          "tilt error still decays with the filter's 20 s time constant") {
+  constexpr double kG = 3.71, kDt = 0.01;  // Mars gravity; the IMU's 100 Hz
+  const RoverModel model;
+  REQUIRE(model.odometry.attitude_gain == doctest::Approx(kDt / 20.0));
+  std::mt19937_64 rng(7);
+  const WheelEncoders still;  // the wheels stand: the odometry sees no motion
+  ImuSample imu;
+  auto run = [&](PoseEstimator* est, const Eigen::Vector3d& accel_R, double seconds) {
+    for (int i = 0; i < static_cast<int>(std::lround(seconds / kDt)); ++i) {
+      imu.t_s += kDt;
+      imu.accel_R_mps2 = accel_R;
+      est->Update(imu, still, kDt, rng);
+    }
+  };
+  // a level rover whose accelerometer reads 0.2 m/s² forward that the wheels do not show (a
+  // slide, a push): the apparent vertical leans by atan(0.2 / 3.71) = 3.09°
+  PoseEstimator est(model, Eigen::Isometry3d::Identity(), kG, rng);
+  const double lean_deg = std::atan2(0.2, kG) * 180.0 / M_PI;
+  run(&est, {0.2, 0.0, kG}, 2.0);
+  // 3.09° · (1 − e^(−2/20)) = 0.29°; a 2 s time constant would give 1.96°
+  CHECK(TiltErrorDeg(est.estimate()) == doctest::Approx(lean_deg * (1.0 - std::exp(-0.1))).epsilon(0.05));
+  CHECK(TiltErrorDeg(est.estimate()) < 0.1 * lean_deg);
+  // the disturbance over, the true vertical pulls the estimate back: e^(−3) after 60 s
+  const double after_disturbance = TiltErrorDeg(est.estimate());
+  run(&est, {0.0, 0.0, kG}, 60.0);
+  CHECK(TiltErrorDeg(est.estimate()) == doctest::Approx(after_disturbance * std::exp(-3.0)).epsilon(0.05));
+  // an accelerometer reading far from g (a bump, a hard brake) is not used at all
+  PoseEstimator gated(model, Eigen::Isometry3d::Identity(), kG, rng);
+  run(&gated, {1.5, 0.0, kG}, 2.0);
+  CHECK(TiltErrorDeg(gated.estimate()) < 1e-9);
 }
 
 TEST_CASE("The estimate counts the heading change turned, both ways, and the distance driven") {
