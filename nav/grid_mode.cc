@@ -63,6 +63,13 @@ GridModeParams SafeModeDefaults() {
   p.astar.inflation_band_m = 1.0;
   p.astar.inflation_band_weight = 2.0;
   p.oscillation.window_s = 60.0;
+  // the safe mode plans on the obstacle map's 0.5 m cells, which place a rock's edge only to
+  // within half a cell: its wheels keep that much clear (the conservative mode's 0.1 m cells,
+  // 0.1 m). With the 0.1 m of the finer map, challenging safe seeds 1-5 met rock 407 in four
+  // runs once the estimate's tilt was accurate (the 0.5° tilt error before had grown the rocks
+  // the lidar mapped); with 0.25 m none did, rocky safe stayed 5/5 and mixed multi seeds 11-20
+  // took 672 s against 694 s (10/10 both)
+  p.astar.straddle.margin_m = 0.25;
   return p;
 }
 

@@ -236,6 +236,9 @@ FieldRun DriveRockField(unsigned seed, int rocks, bool check_drive) {
   for (int k = 0; k < rocks; ++k) w.Rock({ux(rng), uy(rng)}, 0.2, 90.0f);
   NavParams p = DefaultRoverSafeParams();
   p.safe.check_drive = check_drive;
+  // the planner's clearance of a finer map than the safe mode's 0.5 m default assumes: paths
+  // threaded this close, the drive check is what keeps the corner-cutting wheels off the rocks
+  p.safe.astar.straddle.margin_m = 0.1;
   StraddleParams bare = p.safe.astar.straddle;
   bare.margin_m = 0.0;
   Navigator nav(p);
