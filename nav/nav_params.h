@@ -4,6 +4,7 @@
 /// radius) are filled by tools/ from the rover model before a config file overrides them;
 /// ApplyRoverLimits() does that in one place.
 #include <algorithm>
+#include <cmath>
 
 #include "nav/efficient_mode.h"
 #include "nav/grid_mode.h"
@@ -67,7 +68,7 @@ inline constexpr double kRotateInPlaceMinAngleRad = 0.785398;
 
 /// Writes the rover-dependent fields of `params` from `rover`: A* inflation radii and the map
 /// server's path-check radius (half-width less the coarsest planning cell, planning_cell_m) and the
-/// efficient guard's (the half-width); each
+/// efficient guard's (the footprint's circumscribed radius); each
 /// mode's curvature clamps and the efficient curve's radius (TurnRadiusAt the mode's speed); the
 /// grid modes' turn on the spot for a rover with min_turn_radius_m 0.
 inline void ApplyRoverLimits(const RoverLimits& rover, NavParams* params,
@@ -92,8 +93,13 @@ inline void ApplyRoverLimits(const RoverLimits& rover, NavParams* params,
   // path, so it looks one coarsest planning cell less far around it: a path found clear is then
   // never flagged for its discretisation alone, only for what was mapped since
   params->map_server.check_radius_m = std::max(0.0, rover.half_width_m - planning_cell_m);
-  // the blind path is checked over the whole footprint: the efficient mode keeps no clearance
-  params->manager.efficient_guard.radius_m = rover.half_width_m;
+  // the blind path is checked over the whole footprint, whichever way the rover turns on it: its
+  // points are the rover's centre and its corner wheels sit the circumscribed radius from it (the
+  // half-width alone missed mapped rock 14251 under a rear wheel 1.9 m out, mixed multi seed 8).
+  // Mixed multi seeds 1-10 went 9/10 with no hazard (701 s) against 8/10 (678 s), Gale 10/10 at
+  // 561 s against 533 s: the guard holds more step downs
+  params->manager.efficient_guard.radius_m =
+      std::hypot(rover.half_width_m, 0.5 * rover.length_m);
 }
 
 }  // namespace rover::nav

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "nav/nav_params.h"
 #include "nav/pose2.h"
 
 using rover::nav::CheckBlindPath;
@@ -87,4 +88,29 @@ TEST_CASE("EfficientGuardParams::Validate names the bad field") {
   p = {};
   p.ahead_m = 0.5;
   CHECK_THROWS_WITH_AS(p.Validate(), doctest::Contains("ahead_m"), std::invalid_argument);
+}
+
+TEST_CASE("For the default rover the guard reaches the corner wheels: a rock beside the rear "
+          "wheel blocks the step down, one beyond the footprint's circle does not") {
+  // the default rover (3.3 m long, 3.2 m wide): the guard's radius is the circumscribed one,
+  // hypot(1.6, 1.65) = 2.30 m, not the half-width
+  rover::nav::NavParams p;
+  rover::nav::ApplyRoverLimits({.half_width_m = 1.6, .track_m = 2.8, .wheel_width_m = 0.4,
+                                .length_m = 3.3},
+                               &p);
+  const EfficientGuardParams& guard = p.manager.efficient_guard;
+  CHECK(guard.radius_m == doctest::Approx(std::hypot(1.6, 1.65)));
+  // the rover at (4, 10) heading +x to a waypoint 20 m ahead (mixed multi seed 8: mapped rock
+  // 14251 under the rear-left wheel, 1.2 m behind and 1.5 m beside the centre, 1.9 m from it)
+  const auto X = rover::nav::MakePose2(4.0, 10.0, 0.0);
+  const Eigen::Vector2d wp(24.0, 10.0);
+  rover::nav::CurvePathParams curve;
+  curve.min_turn_radius_m = 3.3;
+  const auto at_wheel = CheckStepDownPath(WithCell(2.8, 11.5, 100.0f), X, wp, curve, guard);
+  CHECK(at_wheel.blocked);
+  CHECK(at_wheel.arc_m < 0.1);  // under the rover where it stands
+  // the half-width alone (1.6 m) missed it
+  CHECK_FALSE(CheckStepDownPath(WithCell(2.8, 11.5, 100.0f), X, wp, curve, HalfWidth(1.6)).blocked);
+  // 2.5 m beside the straight path is outside the circle everywhere along it
+  CHECK_FALSE(CheckStepDownPath(WithCell(10.0, 12.5, 100.0f), X, wp, curve, guard).blocked);
 }
