@@ -98,8 +98,7 @@ inline void ApplyRoverLimits(const RoverLimits& rover, NavParams* params,
   // half-width alone missed mapped rock 14251 under a rear wheel 1.9 m out, mixed multi seed 8).
   // Mixed multi seeds 1-10 went 9/10 with no hazard (701 s) against 8/10 (678 s), Gale 10/10 at
   // 561 s against 533 s: the guard holds more step downs
-  params->manager.efficient_guard.radius_m =
-      std::hypot(rover.half_width_m, 0.5 * rover.length_m);
+  params->manager.efficient_guard.radius_m = std::hypot(rover.half_width_m, 0.5 * rover.length_m);
 }
 
 }  // namespace rover::nav

@@ -95,9 +95,8 @@ TEST_CASE("For the default rover the guard reaches the corner wheels: a rock bes
   // the default rover (3.3 m long, 3.2 m wide): the guard's radius is the circumscribed one,
   // hypot(1.6, 1.65) = 2.30 m, not the half-width
   rover::nav::NavParams p;
-  rover::nav::ApplyRoverLimits({.half_width_m = 1.6, .track_m = 2.8, .wheel_width_m = 0.4,
-                                .length_m = 3.3},
-                               &p);
+  rover::nav::ApplyRoverLimits(
+      {.half_width_m = 1.6, .track_m = 2.8, .wheel_width_m = 0.4, .length_m = 3.3}, &p);
   const EfficientGuardParams& guard = p.manager.efficient_guard;
   CHECK(guard.radius_m == doctest::Approx(std::hypot(1.6, 1.65)));
   // the rover at (4, 10) heading +x to a waypoint 20 m ahead (mixed multi seed 8: mapped rock
@@ -106,11 +105,12 @@ TEST_CASE("For the default rover the guard reaches the corner wheels: a rock bes
   const Eigen::Vector2d wp(24.0, 10.0);
   rover::nav::CurvePathParams curve;
   curve.min_turn_radius_m = 3.3;
-  const auto at_wheel = CheckStepDownPath(WithCell(2.8, 11.5, 100.0f), X, wp, curve, guard);
+  const MapServer rear_wheel_rock = WithCell(2.8, 11.5, 100.0f);
+  const auto at_wheel = CheckStepDownPath(rear_wheel_rock, X, wp, curve, guard);
   CHECK(at_wheel.blocked);
   CHECK(at_wheel.arc_m < 0.1);  // under the rover where it stands
   // the half-width alone (1.6 m) missed it
-  CHECK_FALSE(CheckStepDownPath(WithCell(2.8, 11.5, 100.0f), X, wp, curve, HalfWidth(1.6)).blocked);
+  CHECK_FALSE(CheckStepDownPath(rear_wheel_rock, X, wp, curve, HalfWidth(1.6)).blocked);
   // 2.5 m beside the straight path is outside the circle everywhere along it
   CHECK_FALSE(CheckStepDownPath(WithCell(10.0, 12.5, 100.0f), X, wp, curve, guard).blocked);
 }

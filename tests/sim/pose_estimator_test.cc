@@ -83,12 +83,14 @@ TEST_CASE("The attitude filter trusts the gyro over a moving rover's apparent ve
   const double lean_deg = std::atan2(0.2, kG) * 180.0 / M_PI;
   run(&est, {0.2, 0.0, kG}, 2.0);
   // 3.09° · (1 − e^(−2/20)) = 0.29°; a 2 s time constant would give 1.96°
-  CHECK(TiltErrorDeg(est.estimate()) == doctest::Approx(lean_deg * (1.0 - std::exp(-0.1))).epsilon(0.05));
+  CHECK(TiltErrorDeg(est.estimate()) ==
+        doctest::Approx(lean_deg * (1.0 - std::exp(-0.1))).epsilon(0.05));
   CHECK(TiltErrorDeg(est.estimate()) < 0.1 * lean_deg);
   // the disturbance over, the true vertical pulls the estimate back: e^(−3) after 60 s
   const double after_disturbance = TiltErrorDeg(est.estimate());
   run(&est, {0.0, 0.0, kG}, 60.0);
-  CHECK(TiltErrorDeg(est.estimate()) == doctest::Approx(after_disturbance * std::exp(-3.0)).epsilon(0.05));
+  CHECK(TiltErrorDeg(est.estimate()) ==
+        doctest::Approx(after_disturbance * std::exp(-3.0)).epsilon(0.05));
   // an accelerometer reading far from g (a bump, a hard brake) is not used at all
   PoseEstimator gated(model, Eigen::Isometry3d::Identity(), kG, rng);
   run(&gated, {1.5, 0.0, kG}, 2.0);
