@@ -227,6 +227,21 @@ std::vector<RunRecord> FindRuns(const std::vector<fs::path>& roots,
       continue;
     }
     seen.emplace(key, d);
+    if (fs::exists(d / "config.json")) {
+      try {
+        std::ifstream in(d / "config.json");
+        const auto config = nlohmann::json::parse(in);
+        const char* modes[3] = {"efficient", "safe", "conservative"};
+        for (std::size_t k = 0; k < 3; ++k) {
+          const auto& v = config.at("nav").at(modes[k]).at("speed_mps");
+          if (v.is_number()) r.mode_speed_mps[k] = v.get<double>();
+        }
+      } catch (const std::exception& e) {
+        if (warnings)
+          warnings->push_back((d / "config.json").string() + ": " + e.what() +
+                              " (no floor time)");
+      }
+    }
     if (fs::exists(d / "trajectory.csv")) {
       try {
         r.trajectory = ReadTrajectoryCsv(d / "trajectory.csv");
@@ -237,6 +252,27 @@ std::vector<RunRecord> FindRuns(const std::vector<fs::path>& roots,
     runs.push_back(std::move(r));
   }
   return runs;
+}
+
+double FloorTime(const RunRecord& run) {
+  const RunMetrics& m = run.metrics;
+  // distance on each class of ground, whatever the mode
+  std::array<double, 3> on{0.0, 0.0, 0.0};
+  for (const ClassExposure* e : {&m.efficient_exposure, &m.safe_exposure, &m.conservative_exposure}) {
+    on[0] += e->flat_m;
+    on[1] += e->rocky_m;
+    on[2] += e->challenging_m;
+  }
+  if (on[0] + on[1] + on[2] <= 0.0) return m.distance_m > 0.0 ? kNaN : 0.0;  // no exposures
+  const int single = m.mode == "efficient" ? 0 : m.mode == "safe" ? 1 : 2;
+  double t = 0.0;
+  for (std::size_t c = 0; c < 3; ++c) {
+    if (on[c] <= 0.0) continue;
+    const double v = run.mode_speed_mps[m.mode == "multi" ? c : static_cast<std::size_t>(single)];
+    if (!(v > 0.0)) return kNaN;
+    t += on[c] / v;
+  }
+  return t;
 }
 
 std::string GroupLabel(const RunMetrics& m) {
@@ -269,6 +305,19 @@ std::array<double, 3> TimeOnClass(const Trajectory& tr) {
     if (c >= 0 && c < 3) t[static_cast<std::size_t>(c)] += tr.t_s[i + 1] - tr.t_s[i];
   }
   return t;
+}
+
+// the mean FloorTime over the runs that have one; NaN when none does
+double MeanFloorTime(const std::vector<const RunRecord*>& runs) {
+  double sum = 0.0;
+  int n = 0;
+  for (const RunRecord* r : runs) {
+    const double t = FloorTime(*r);
+    if (std::isnan(t)) continue;
+    sum += t;
+    ++n;
+  }
+  return n > 0 ? sum / n : kNaN;
 }
 
 // the mean over the runs with a trajectory; NaN when none has one
@@ -359,6 +408,9 @@ Report BuildReport(std::vector<RunRecord> runs) {
     row.baseline_success_rate = static_cast<double>(bs) / row.baseline_runs;
     row.time_on_class_s = MeanTimeOnClass(g);
     row.baseline_time_on_class_s = MeanTimeOnClass(b);
+    row.floor_time_s = MeanFloorTime(g);
+    row.baseline_floor_time_s = MeanFloorTime(b);
+    row.floor_time_ratio = Ratio(row.floor_time_s, row.baseline_floor_time_s);
     report.table3.push_back(row);
   }
 
@@ -430,7 +482,7 @@ std::string Table3Csv(const Report& report) {
        "baseline_success_rate,hazards,baseline_hazards";
   for (const char* who : {"", "baseline_"})
     for (const char* c : kClassNames) o << "," << who << "time_on_" << c << "_s";
-  o << "\n";
+  o << ",floor_time_s,baseline_floor_time_s,floor_time_ratio\n";
   for (const auto& r : report.table3) {
     const std::array<std::pair<const char*, std::pair<const ModeSplit*, const ModeSplit*>>, 4>
         parts = {{{"efficient", {&r.multi.efficient, &r.baseline.efficient}},
@@ -448,6 +500,8 @@ std::string Table3Csv(const Report& report) {
         << Csv(r.baseline_success_rate) << "," << r.hazards << "," << r.baseline_hazards;
       for (const double t : r.time_on_class_s) o << "," << Csv(t);
       for (const double t : r.baseline_time_on_class_s) o << "," << Csv(t);
+      o << "," << Csv(r.floor_time_s) << "," << Csv(r.baseline_floor_time_s) << ","
+        << Csv(r.floor_time_ratio);
       o << "\n";
     }
   }
@@ -516,8 +570,17 @@ std::string ReportMarkdown(const Report& report, const std::vector<std::string>&
     o << "\nmulti / conservative: time " << Md(r.time_ratio, 3) << ", distance "
       << Md(r.distance_ratio, 3) << ", energy " << Md(r.energy_ratio, 3) << "; success "
       << Pct(r.success_rate) << " vs " << Pct(r.baseline_success_rate) << "; hazards " << r.hazards
-      << " vs " << r.baseline_hazards << ".\n\n"
-      << "Time on ground of each true class (the ground under the rover, any mode):\n\n"
+      << " vs " << r.baseline_hazards << ".\n\n";
+    if (std::isfinite(r.floor_time_ratio))
+      o << "The floor (the ground each drove at the modes' set speeds, every mode at full speed "
+           "throughout: no turn, stop or slowing; multi-mode in the mode of each ground's true "
+           "class): multi "
+        << Md(r.floor_time_s, 1) << " s, conservative " << Md(r.baseline_floor_time_s, 1)
+        << " s, time ratio " << Md(r.floor_time_ratio, 3) << ". The runs took "
+        << Md(Ratio(r.multi.total.time_s, r.floor_time_s), 2) << " and "
+        << Md(Ratio(r.baseline.total.time_s, r.baseline_floor_time_s), 2)
+        << " times their floors.\n\n";
+    o << "Time on ground of each true class (the ground under the rover, any mode):\n\n"
       << "| ground | time (s) | baseline time (s) | ratio |\n|---|---:|---:|---:|\n";
     for (std::size_t c = 0; c < 3; ++c)
       o << "| " << kClassNames[c] << " | " << Md(r.time_on_class_s[c], 1) << " | "

@@ -24,12 +24,23 @@ struct Trajectory {
   std::vector<int> mode, true_class;
 };
 
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
 /// One complete run directory.
 struct RunRecord {
   std::filesystem::path dir;
   RunMetrics metrics;
   Trajectory trajectory;  ///< empty when the directory has no readable trajectory.csv
+  /// The modes' set speeds (efficient, safe, conservative) from the run's config.json
+  /// (nav.<mode>.speed_mps); NaN when it has none.
+  std::array<double, 3> mode_speed_mps{kNaN, kNaN, kNaN};
 };
+
+/// The run's floor: its time had it driven the ground it drove (RunMetrics' class exposures) at
+/// its modes' set speeds throughout, with no turn, stop, slowing or acceleration; a multi-mode
+/// run in the mode of each ground's class (flat efficient, rocky safe, challenging
+/// conservative), a single-mode run in its mode. NaN when a speed is unknown.
+double FloorTime(const RunRecord& run);
 
 /// Reads trajectory.csv by its header names (tools/run_metrics.h kTrajectoryColumns).
 /// @throws std::runtime_error "path: line N: ..." for a missing column or a malformed number.
@@ -41,8 +52,6 @@ Trajectory ReadTrajectoryCsv(const std::filesystem::path& path);
 /// @throws std::runtime_error for a root that is not a directory.
 std::vector<RunRecord> FindRuns(const std::vector<std::filesystem::path>& roots,
                                 std::vector<std::string>* warnings = nullptr);
-
-inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 /// Table II: one row per scene and group.
 struct Table2Row {
@@ -84,6 +93,12 @@ struct Table3Row {
   /// Means over the runs with a trajectory.csv; NaN when none has one.
   std::array<double, 3> time_on_class_s{0.0, 0.0, 0.0};
   std::array<double, 3> baseline_time_on_class_s{0.0, 0.0, 0.0};
+  /// FloorTime means over the runs that have one (NaN when none does), and their ratio: the
+  /// time ratio the scene's ground allows at the set speeds, the part of time_ratio that is
+  /// the terrain's rather than the driving's.
+  double floor_time_s{kNaN};
+  double baseline_floor_time_s{kNaN};
+  double floor_time_ratio{kNaN};
 };
 
 /// Mode-switch metrics per scene and group (means over runs unless noted).

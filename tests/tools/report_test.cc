@@ -239,6 +239,47 @@ TEST_CASE("Table III compares multi-mode with the conservative baseline per mode
   CHECK(std::isnan(t.baseline_time_on_class_s[0]));
 }
 
+TEST_CASE("Table III's floor: the ground each run drove at its modes' set speeds") {
+  TempDir tmp;
+  const std::string speeds =
+      R"({"nav": {"efficient": {"speed_mps": 2.0}, "safe": {"speed_mps": 0.8},)"
+      R"( "conservative": {"speed_mps": 0.5}}})";
+  // multi: 45 m flat, 33 m rocky, 22 m challenging (seed 1); 49, 33, 22 (seed 2)
+  RunMetrics a = Run("x", "multi", 1, true, 300, 100, 40, 0);
+  a.efficient_exposure = {40, 8, 2};
+  a.safe_exposure = {5, 20, 5};
+  a.conservative_exposure = {0, 5, 15};
+  RunMetrics b = a;
+  b.seed = 2;
+  b.efficient_exposure.flat_m = 44;
+  // conservative: 100 m and 104 m; a third run without a config.json has no floor
+  RunMetrics c1 = Run("x", "conservative", 1, true, 600, 100, 80, 0);
+  c1.conservative_exposure = {50, 30, 20};
+  RunMetrics c2 = c1;
+  c2.seed = 2;
+  c2.conservative_exposure.flat_m = 54;
+  RunMetrics c3 = c1;
+  c3.seed = 3;
+  WriteRun(tmp.path / "a", a);
+  WriteRun(tmp.path / "b", b);
+  WriteRun(tmp.path / "c1", c1);
+  WriteRun(tmp.path / "c2", c2);
+  WriteRun(tmp.path / "c3", c3);
+  for (const char* d : {"a", "b", "c1", "c2"}) WriteText(tmp.path / d / "config.json", speeds);
+  const std::vector<RunRecord> runs = FindRuns({tmp.path});
+  REQUIRE(runs.size() == 5u);
+  CHECK(FloorTime(runs[0]) == doctest::Approx(45 / 2.0 + 33 / 0.8 + 22 / 0.5));
+  CHECK(std::isnan(FloorTime(runs[4])));  // c3: no speeds
+  const Report r = BuildReport(runs);
+  REQUIRE(r.table3.size() == 1u);
+  const Table3Row& t = r.table3[0];
+  CHECK(t.floor_time_s == doctest::Approx((107.75 + 109.75) / 2));
+  CHECK(t.baseline_floor_time_s == doctest::Approx((200.0 + 208.0) / 2));
+  CHECK(t.floor_time_ratio == doctest::Approx(108.75 / 204.0));
+  CHECK(Table3Csv(r).find(",floor_time_ratio\n") != std::string::npos);
+  CHECK(ReportMarkdown(r, {}).find("time ratio 0.533") != std::string::npos);
+}
+
 TEST_CASE("Mode-switch metrics: switches, dwell, stints, exposure and pooled accuracy") {
   TempDir tmp;
   WriteFixture(tmp.path);
@@ -332,9 +373,11 @@ TEST_CASE("WriteReport writes Markdown, CSV and PNG plots") {
   const std::string t3 = ReadText(out / "table3.csv");
   CHECK(t3.find("baseline_hazards,time_on_flat_s,time_on_rocky_s,time_on_challenging_s,"
                 "baseline_time_on_flat_s,baseline_time_on_rocky_s,"
-                "baseline_time_on_challenging_s\n") != std::string::npos);
+                "baseline_time_on_challenging_s,floor_time_s,baseline_floor_time_s,"
+                "floor_time_ratio\n") != std::string::npos);
+  // (no config.json in the fixture: no floor)
   CHECK(t3.find("mixed,multi-image,2,total,320,102,42,620,100,82,0.516129,1.02,0.512195,1,1,0,0,3,"
-                "2,1,,,\n") != std::string::npos);
+                "2,1,,,,,,\n") != std::string::npos);
   const std::string md = ReadText(out / "report.md");
   CHECK(md.find("## Table II") != std::string::npos);
   CHECK(md.find("| flat | efficient | 2 | 100 % | 110.0 | 12.00 | 51.0 | 1 (1) | 0.275 |") !=
