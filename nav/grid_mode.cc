@@ -84,8 +84,6 @@ GridModeParams ConservativeModeDefaults() {
   p.astar.inflation_band_weight = 2.0;
   p.cost_tolerance = 70.0;
   p.pursuit.max_lookahead_m = 2.0;
-  p.exact_track_checks = false;
-  p.astar.check_turn_sweep = false;
   p.motion_check.track_margin_m = p.astar.straddle.margin_m;
   // with the pose fixed from the map (perception/scan_registration.h) the way back is where the
   // map shows it: challenging conservative seeds 1-5 went 0/5 (three no-path stops at 21-24 m)

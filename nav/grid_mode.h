@@ -181,11 +181,14 @@ GridModeParams SafeModeDefaults();
 /// The conservative mode's defaults: cost-weighted A* (α = 3), unknown cells costly, replan on
 /// cost ≥ 70, 0.5 m/s. It rolls its drives out as the safe mode does (check_drive): over seeds
 /// 1–5 of rocky and challenging conservative and mixed conservative and multi, 3 rock strikes
-/// against 10 without it, and rocky conservative 4 of 5 against 3 of 5. On its 0.1 m costmap
-/// the exact track checks and the A* turn sweep are off and the checks keep the planner's
-/// clearance (with them on too, 30 runs on rocky, challenging and mixed stopped with no path 23
-/// times against 17: an 8-connected path on a fine grid turns at every other cell, and its
-/// wheel tracks are judged at headings the rover never holds).
+/// against 10 without it, and rocky conservative 4 of 5 against 3 of 5. The checks keep the
+/// planner's clearance. The exact track checks and the A* turn sweep are on, as in the safe
+/// mode: with the heading bins alone the A* kept proposing a gap the motion check, at the exact
+/// heading, then refused (mixed multi seed 2 ran at the rocks at (383, 45.7) four times in
+/// 160 s); with them, mixed seeds 1-10 arrive 10/10 in both multi-mode (683 s against 708 s)
+/// and the conservative baseline (1063 s against 1094 s, one rock step before), Gale multi
+/// 10/10 in 541 s against 561 s. (When the mode had none of its recoveries, they stopped 23 of
+/// 30 runs with no path against 17.)
 GridModeParams ConservativeModeDefaults();
 /// `p` with the recoveries a walled-in mode that cannot hand over needs (a single-mode run):
 /// seeded starts after a refusal, 4 m retreats and the trap memory, as the conservative mode
