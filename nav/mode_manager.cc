@@ -65,6 +65,10 @@ std::optional<ModeEvent> ModeManager::OnClassification(double t_s,
   }
   down_target_ = down_count_ == 0 ? wanted : std::max(down_target_, wanted);
   if (++down_count_ < params_.step_down_count) return std::nullopt;
+  if (params_.step_down_needs_plan && no_plan_since_s_) {
+    down_count_ = params_.step_down_count - 1;
+    return std::nullopt;
+  }
   Mode to = down_target_;
   // the blind mode only where the map shows its path clear: else the safe mode, or, already in
   // it, the count kept so that the step down follows the first agreeing classification that

@@ -32,6 +32,14 @@ struct ModeManagerParams {
   /// After an escalation, no step down below the escalated mode for this long, 0..3600 s.
   double escalation_hold_s{30.0};
   int failure_limit{3};  ///< consecutive classifier failures → conservative
+  /// A step down waits while the mode driving has no plan of its own (OnPlanning): a less
+  /// cautious mode, with fewer recoveries, does no better where a safer one is walled in. The
+  /// agreeing classifications so far are kept: the step down follows the first one after the
+  /// mode has planned again. (Mixed multi seed 5 stood walled in at (333, 58.4) for 45 s while
+  /// the class went rocky and back: conservative to safe, 10 s without a plan, escalation back,
+  /// each switch starting the mode's recoveries afresh; holding the step down, it left 49 s
+  /// sooner. Mixed multi seeds 1-10: 674 s against 683 s, two runs changed; Gale none.)
+  bool step_down_needs_plan{true};
   /// false (single-mode runs): a mode without a plan for T stops instead of escalating.
   bool allow_escalation{true};
   /// The safest mode (or a single mode) without a plan for T toward an intermediate waypoint
@@ -62,6 +70,7 @@ struct ModeManagerParams {
     a->Visit("escalation_timeout_s", &escalation_timeout_s);
     a->Visit("escalation_hold_s", &escalation_hold_s);
     a->Visit("failure_limit", &failure_limit);
+    a->Visit("step_down_needs_plan", &step_down_needs_plan);
     a->Visit("allow_escalation", &allow_escalation);
     a->Visit("skip_unreachable_waypoints", &skip_unreachable_waypoints);
     a->Visit("stop_timeout_s", &stop_timeout_s);

@@ -179,10 +179,43 @@ TEST_CASE("Mode manager holds an escalated mode against step-downs for the hold 
   m.OnPlanning(0.0, false);
   m.OnPlanning(5.0, false);
   REQUIRE(m.mode() == K);
+  m.OnPlanning(6.0, true);      // the conservative mode plans
   m.OnClassification(10.0, F);  // inside the hold: stays conservative
   CHECK(m.mode() == K);
   m.OnClassification(40.0, F);  // after it: steps down
   CHECK(m.mode() == E);
+}
+
+TEST_CASE("A step down waits while the mode driving has no plan of its own, then follows") {
+  ModeManagerParams p;
+  p.initial_mode = K;
+  CHECK(p.step_down_needs_plan);  // the default
+  ModeManager m(p);
+  m.OnPlanning(0.0, true);
+  m.OnPlanning(1.0, false);  // walled in: no plan since 1 s
+  m.OnClassification(5.0, R);
+  CHECK_FALSE(m.OnClassification(10.0, R).has_value());  // two agree, but no plan: it waits
+  CHECK(m.mode() == K);
+  CHECK_FALSE(m.OnClassification(15.0, R).has_value());
+  CHECK(m.mode() == K);
+  m.OnPlanning(16.0, true);  // planned again: the next agreeing classification steps down
+  const auto e = m.OnClassification(20.0, R);
+  REQUIRE(e.has_value());
+  CHECK(e->to == S);
+  CHECK(e->reason == SwitchReason::kClassification);
+  // a safer class is still taken at once, plan or none
+  m.OnPlanning(21.0, false);
+  const auto up = m.OnClassification(25.0, C);
+  REQUIRE(up.has_value());
+  CHECK(up->to == K);
+  // without the option the step down does not wait
+  p.step_down_needs_plan = false;
+  ModeManager free(p);
+  free.OnPlanning(1.0, false);
+  free.OnClassification(5.0, R);
+  const auto down = free.OnClassification(10.0, R);
+  REQUIRE(down.has_value());
+  CHECK(down->to == S);
 }
 
 TEST_CASE("Mode manager without escalation stops the mode it was given") {
@@ -261,8 +294,9 @@ TEST_CASE("A step down to the blind mode whose path crosses a mapped rock ends i
   CHECK(ev->to == S);
   CHECK(m.mode() == S);
   CHECK(m.guard_held_last());
-  // in the safe mode a blocked path holds it; the count is kept, so the first clear flat steps
-  // down at once
+  // in the safe mode (which plans) a blocked path holds it; the count is kept, so the first
+  // clear flat steps down at once
+  m.OnPlanning(6.0, true);
   m.OnClassification(10.0, F, true, false);
   CHECK_FALSE(m.OnClassification(15.0, F, true, false));
   CHECK(m.mode() == S);
