@@ -184,8 +184,9 @@ GridModeParams SafeModeDefaults();
 /// against 10 without it, and rocky conservative 4 of 5 against 3 of 5. The checks keep the
 /// planner's clearance. The exact track checks and the A* turn sweep are on, as in the safe
 /// mode: with the heading bins alone the A* kept proposing a gap the motion check, at the exact
-/// heading, then refused (mixed multi seed 2 ran at the rocks at (383, 45.7) four times in
-/// 160 s); with them, mixed seeds 1-10 arrive 10/10 in both multi-mode (683 s against 708 s)
+/// heading, then refused (mixed multi seed 2, in a run with another safe-mode variant, ran at
+/// the rocks at (383, 45.7) four times in 160 s; mixed conservative seed 7 spent 19 s there);
+/// with them, mixed seeds 1-10 arrive 10/10 in both multi-mode (683 s against 708 s)
 /// and the conservative baseline (1063 s against 1094 s, one rock step before), Gale multi
 /// 10/10 in 541 s against 561 s. (When the mode had none of its recoveries, they stopped 23 of
 /// 30 runs with no path against 17.)
