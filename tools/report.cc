@@ -10,6 +10,8 @@
 #include <stdexcept>
 
 #include "nav/io/json_archive.h"
+#include "nav/mode.h"
+#include "nav/terrain_class.h"
 #include "tools/atomic_file.h"
 #include "tools/image_io.h"
 #include "tools/plots.h"
@@ -231,9 +233,8 @@ std::vector<RunRecord> FindRuns(const std::vector<fs::path>& roots,
       try {
         std::ifstream in(d / "config.json");
         const auto config = nlohmann::json::parse(in);
-        const char* modes[3] = {"efficient", "safe", "conservative"};
         for (std::size_t k = 0; k < 3; ++k) {
-          const auto& v = config.at("nav").at(modes[k]).at("speed_mps");
+          const auto& v = config.at("nav").at(kModeNames[k]).at("speed_mps");
           if (v.is_number()) r.mode_speed_mps[k] = v.get<double>();
         }
       } catch (const std::exception& e) {
@@ -258,17 +259,23 @@ double FloorTime(const RunRecord& run) {
   const RunMetrics& m = run.metrics;
   // distance on each class of ground, whatever the mode
   std::array<double, 3> on{0.0, 0.0, 0.0};
-  for (const ClassExposure* e : {&m.efficient_exposure, &m.safe_exposure, &m.conservative_exposure}) {
+  for (const ClassExposure* e :
+       {&m.efficient_exposure, &m.safe_exposure, &m.conservative_exposure}) {
     on[0] += e->flat_m;
     on[1] += e->rocky_m;
     on[2] += e->challenging_m;
   }
   if (on[0] + on[1] + on[2] <= 0.0) return m.distance_m > 0.0 ? kNaN : 0.0;  // no exposures
-  const int single = m.mode == "efficient" ? 0 : m.mode == "safe" ? 1 : 2;
+  const bool multi = m.mode == "multi";
+  const int single = IndexOf(kModeNames, m.mode);
+  if (!multi && single < 0) return kNaN;
   double t = 0.0;
   for (std::size_t c = 0; c < 3; ++c) {
     if (on[c] <= 0.0) continue;
-    const double v = run.mode_speed_mps[m.mode == "multi" ? c : static_cast<std::size_t>(single)];
+    // multi-mode: the mode the navigation takes on this class of ground
+    const int mode = multi ? static_cast<int>(nav::ModeForClass(static_cast<nav::TerrainClass>(c)))
+                           : single;
+    const double v = run.mode_speed_mps[static_cast<std::size_t>(mode)];
     if (!(v > 0.0)) return kNaN;
     t += on[c] / v;
   }
